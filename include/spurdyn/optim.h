@@ -160,6 +160,13 @@ bool spurdyn_optimizer_stopped(const spurdyn_optimizer *o);
 /* The base case's design (its shifts, relief, tolerance). */
 void spurdyn_optimizer_base_design(const spurdyn_optimizer *o, spurdyn_design *d);
 
+/* The two references every result is compared with, on the base case's
+ * operating point: the baseline (x1 = x2 = 0, no relief) and the classic
+ * rule (x = 0 with a long linear tip relief whose amount is the single-pair
+ * deflection at the design torque, length (eps - 1) p_b). */
+void spurdyn_optimizer_references(const spurdyn_optimizer *o, spurdyn_design *baseline,
+                                  spurdyn_design *classic);
+
 /* Evaluates one design, healthy or with the study's defect (pitted). */
 spurdyn_status spurdyn_optimizer_evaluate(spurdyn_optimizer *o, const spurdyn_design *d,
                                           bool pitted, spurdyn_eval *out);

@@ -32,6 +32,7 @@ typedef enum spurdyn_key_kind {
     SPURDYN_KEY_BOOL,
     SPURDYN_KEY_TEXT,
     SPURDYN_KEY_REAL_OR_CHOICE, /* a number in range, or one of the choices */
+    SPURDYN_KEY_LIST,           /* up to 150 characters: words, numbers, ',', ':' and spaces */
 } spurdyn_key_kind;
 
 /* One row of the key table: drives parsing, validation, --set, dumps and help. */

@@ -66,6 +66,17 @@ spurdyn_status spurdyn_tolerance_mc(const struct spurdyn_case *base, double tole
                                     int draws, uint64_t seed, double quantile, int threads,
                                     spurdyn_mc_stats *out, double *samples);
 
+/* One draw: the metrics row (SPURDYN_MC_NMETRICS values, NaN where none)
+ * of the base case with tolerance e [m] and errors.seed = seed, pitted or
+ * not; converged (may be NULL) says whether it settled. A failed
+ * simulation returns its status (the row then has only the tooth error). */
+spurdyn_status spurdyn_tolerance_draw(const struct spurdyn_case *base, double tolerance,
+                                      bool pitted, uint64_t seed, double *row, bool *converged);
+
+/* Statistics over draws rows of samples (non-finite values left out). */
+spurdyn_status spurdyn_mc_stats_compute(const double *samples, int draws, int failed,
+                                        int unconverged, double quantile, spurdyn_mc_stats *out);
+
 /* The largest tolerance whose quantile stays at or below target, by linear
  * interpolation between the levels (tolerances ascending); NAN if even the
  * first level exceeds the target, the last level if none does. */

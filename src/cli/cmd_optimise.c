@@ -119,29 +119,10 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
     for (int i = 0; i < 5; i++)
         rows[i].name = names[i];
 
-    /* baseline: no shift, no relief; classic: long linear tip relief equal to the
-     * single-pair deflection at the design torque, on the baseline geometry */
     spurdyn_design base;
     spurdyn_optimizer_base_design(o, &base);
-    rows[0].design = base;
-    rows[0].design.x[SPURDYN_VAR_X1] = rows[0].design.x[SPURDYN_VAR_X2] = 0.0;
-    rows[0].design.x[SPURDYN_VAR_AMOUNT] = 0.0;
-    rows[0].design.type = SPURDYN_RELIEF_TIP;
-    rows[0].design.shape = SPURDYN_RELIEF_LINEAR;
+    spurdyn_optimizer_references(o, &rows[0].design, &rows[1].design);
     snprintf(rows[0].status, sizeof rows[0].status, "reference: x = 0, no relief");
-    rows[1].design = rows[0].design;
-    {
-        spurdyn_gear_params gp = d.c.gear;
-        gp.shift[0] = gp.shift[1] = 0.0;
-        spurdyn_geometry g0;
-        spurdyn_mesh_table *t0 = NULL;
-        if (!spurdyn_geometry_compute(&gp, &g0, NULL) &&
-            !spurdyn_mesh_table_create(&g0, &d.c.mesh, &t0, NULL)) {
-            rows[1].design.x[SPURDYN_VAR_AMOUNT] = spurdyn_single_pair_deflection(t0, d.c.torque);
-            rows[1].design.x[SPURDYN_VAR_LENGTH] = (g0.contact_ratio - 1.0) * g0.base_pitch;
-        }
-        spurdyn_mesh_table_destroy(t0);
-    }
     snprintf(rows[1].status, sizeof rows[1].status,
              "reference: long linear tip relief = single-pair deflection at design load");
     evaluate_both(o, &rows[0]);

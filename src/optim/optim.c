@@ -201,6 +201,31 @@ spurdyn_status spurdyn_optimizer_create(const spurdyn_case *base, const spurdyn_
     return SPURDYN_OK;
 }
 
+void spurdyn_optimizer_references(const spurdyn_optimizer *o, spurdyn_design *baseline,
+                                  spurdyn_design *classic)
+{
+    spurdyn_design b = o->base_design;
+    b.x[SPURDYN_VAR_X1] = b.x[SPURDYN_VAR_X2] = 0.0;
+    b.x[SPURDYN_VAR_AMOUNT] = 0.0;
+    b.type = SPURDYN_RELIEF_TIP;
+    b.shape = SPURDYN_RELIEF_LINEAR;
+    spurdyn_design c = b;
+    spurdyn_gear_params gp = o->base.gear;
+    gp.shift[0] = gp.shift[1] = 0.0;
+    spurdyn_geometry g0;
+    spurdyn_mesh_table *t0 = NULL;
+    if (!spurdyn_geometry_compute(&gp, &g0, NULL) &&
+        !spurdyn_mesh_table_create(&g0, &o->base.mesh, &t0, NULL)) {
+        c.x[SPURDYN_VAR_AMOUNT] = spurdyn_single_pair_deflection(t0, o->base.torque);
+        c.x[SPURDYN_VAR_LENGTH] = (g0.contact_ratio - 1.0) * g0.base_pitch;
+    }
+    spurdyn_mesh_table_destroy(t0);
+    if (baseline)
+        *baseline = b;
+    if (classic)
+        *classic = c;
+}
+
 void spurdyn_optimizer_destroy(spurdyn_optimizer *o)
 {
     if (!o)

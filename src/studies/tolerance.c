@@ -98,60 +98,60 @@ double spurdyn_tolerance_limit(const double *tol, const double *q, int n, double
     return tol[n - 1];
 }
 
-spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, double tolerance, bool pitted,
-                                    int draws, uint64_t seed, double quantile, int threads,
-                                    spurdyn_mc_stats *out, double *samples)
+spurdyn_status spurdyn_tolerance_draw(const spurdyn_case *base, double tolerance, bool pitted,
+                                      uint64_t seed, double *row, bool *converged)
 {
-    if (!base || !out || draws < 1 || !(tolerance >= 0) || !(quantile > 0 && quantile < 1))
+    if (!base || !row || !(tolerance >= 0))
+        return SPURDYN_ERR_INVALID_ARG;
+    spurdyn_case c = *base;
+    c.errors.profile = tolerance;
+    c.errors.seed = seed;
+    c.defect.enabled = pitted;
+    for (int k = 0; k < SPURDYN_MC_NMETRICS; k++)
+        row[k] = NAN;
+    if (converged)
+        *converged = false;
+    /* the drawn errors themselves: a metric with a known mean */
+    int z1 = c.gear.teeth[0];
+    double *e = malloc(sizeof(double) * (size_t)z1);
+    if (!e)
+        return SPURDYN_ERR_NOMEM;
+    if (!spurdyn_profile_errors(&c.errors, z1, e)) {
+        double m = 0;
+        for (int t = 0; t < z1; t++)
+            m += e[t] / z1;
+        row[SPURDYN_MC_TOOTH_ERROR] = m * 1e6;
+    }
+    free(e);
+    spurdyn_sim_result r;
+    char reason[160];
+    spurdyn_status st = spurdyn_case_simulate(&c, &r, reason, sizeof reason);
+    if (st)
+        return st;
+    if (converged)
+        *converged = r.converged;
+    row[SPURDYN_MC_RMS] = r.rms_accel[0];
+    row[SPURDYN_MC_PPDTE] = r.ppdte * 1e6;
+    row[SPURDYN_MC_KD] = r.dynamic_factor;
+    return SPURDYN_OK;
+}
+
+spurdyn_status spurdyn_mc_stats_compute(const double *samples, int draws, int failed,
+                                        int unconverged, double quantile, spurdyn_mc_stats *out)
+{
+    if (!samples || !out || draws < 1 || !(quantile > 0 && quantile < 1))
         return SPURDYN_ERR_INVALID_ARG;
     memset(out, 0, sizeof *out);
-    double *v = malloc(sizeof(double) * (size_t)draws * SPURDYN_MC_NMETRICS);
-    if (!v)
-        return SPURDYN_ERR_NOMEM;
-    int failed = 0, unconverged = 0;
-#pragma omp parallel for schedule(dynamic, 1)                                                    \
-    num_threads(threads > 0 ? threads : omp_get_max_threads()) reduction(+ : failed, unconverged)
-    for (int i = 0; i < draws; i++) {
-        spurdyn_case c = *base;
-        c.errors.profile = tolerance;
-        c.errors.seed = seed + (uint64_t)i;
-        c.defect.enabled = pitted;
-        double *row = v + (size_t)i * SPURDYN_MC_NMETRICS;
-        for (int k = 0; k < SPURDYN_MC_NMETRICS; k++)
-            row[k] = NAN;
-        /* the drawn errors themselves: a metric with a known mean */
-        int z1 = c.gear.teeth[0];
-        double *e = malloc(sizeof(double) * (size_t)z1);
-        if (e && !spurdyn_profile_errors(&c.errors, z1, e)) {
-            double m = 0;
-            for (int t = 0; t < z1; t++)
-                m += e[t] / z1;
-            row[SPURDYN_MC_TOOTH_ERROR] = m * 1e6;
-        }
-        free(e);
-        spurdyn_sim_result r;
-        char reason[160];
-        if (spurdyn_case_simulate(&c, &r, reason, sizeof reason)) {
-            failed++;
-            continue;
-        }
-        unconverged += !r.converged;
-        row[SPURDYN_MC_RMS] = r.rms_accel[0];
-        row[SPURDYN_MC_PPDTE] = r.ppdte * 1e6;
-        row[SPURDYN_MC_KD] = r.dynamic_factor;
-    }
     out->draws = draws;
     out->failed = failed;
     out->unconverged = unconverged;
     double *col = malloc(sizeof(double) * (size_t)draws);
-    if (!col) {
-        free(v);
+    if (!col)
         return SPURDYN_ERR_NOMEM;
-    }
     for (int k = 0; k < SPURDYN_MC_NMETRICS; k++) {
         size_t n = 0;
         for (int i = 0; i < draws; i++) {
-            double x = v[(size_t)i * SPURDYN_MC_NMETRICS + k];
+            double x = samples[(size_t)i * SPURDYN_MC_NMETRICS + k];
             if (isfinite(x))
                 col[n++] = x;
         }
@@ -166,9 +166,34 @@ spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, double tolerance, 
         out->min[k] = col[0];
         out->max[k] = col[n - 1];
     }
-    if (samples)
-        memcpy(samples, v, sizeof(double) * (size_t)draws * SPURDYN_MC_NMETRICS);
     free(col);
-    free(v);
     return SPURDYN_OK;
+}
+
+spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, double tolerance, bool pitted,
+                                    int draws, uint64_t seed, double quantile, int threads,
+                                    spurdyn_mc_stats *out, double *samples)
+{
+    if (!base || !out || draws < 1 || !(tolerance >= 0) || !(quantile > 0 && quantile < 1))
+        return SPURDYN_ERR_INVALID_ARG;
+    double *v = malloc(sizeof(double) * (size_t)draws * SPURDYN_MC_NMETRICS);
+    if (!v)
+        return SPURDYN_ERR_NOMEM;
+    int failed = 0, unconverged = 0;
+#pragma omp parallel for schedule(dynamic, 1)                                                    \
+    num_threads(threads > 0 ? threads : omp_get_max_threads()) reduction(+ : failed, unconverged)
+    for (int i = 0; i < draws; i++) {
+        bool conv;
+        if (spurdyn_tolerance_draw(base, tolerance, pitted, seed + (uint64_t)i,
+                                   v + (size_t)i * SPURDYN_MC_NMETRICS, &conv)) {
+            failed++; /* its row is NaN but for the drawn tooth error */
+            continue;
+        }
+        unconverged += !conv;
+    }
+    spurdyn_status st = spurdyn_mc_stats_compute(v, draws, failed, unconverged, quantile, out);
+    if (!st && samples)
+        memcpy(samples, v, sizeof(double) * (size_t)draws * SPURDYN_MC_NMETRICS);
+    free(v);
+    return st;
 }

@@ -24,6 +24,10 @@ const char *const spurdyn_choices_form[] = {"minimise", "max_tolerance", NULL};
 const char *const spurdyn_choices_global[] = {"direct-l", "crs2", "isres", "mlsl", "none", NULL};
 const char *const spurdyn_choices_local[] = {"bobyqa", "sbplx", "cobyla", "none", NULL};
 const char *const spurdyn_choices_none[] = {"none", NULL};
+const char *const spurdyn_choices_kind[] = {"simulate", "sweep",       "optimise", "tolerance",
+                                            "table",    "bifurcation", NULL};
+const char *const spurdyn_choices_design[] = {"factorial", "lhs", NULL};
+const char *const spurdyn_choices_direction[] = {"both", "up", "down", NULL};
 
 const spurdyn_key_info spurdyn_key_table[SPURDYN_KEY_COUNT] = {
 #define SPURDYN_KEY_ROW(id, sec, nm, kind, unit, lo, hi, def, ch, doc)                             \

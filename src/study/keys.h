@@ -25,6 +25,9 @@ extern const char *const spurdyn_choices_form[];
 extern const char *const spurdyn_choices_global[];
 extern const char *const spurdyn_choices_local[];
 extern const char *const spurdyn_choices_none[];
+extern const char *const spurdyn_choices_kind[];
+extern const char *const spurdyn_choices_design[];
+extern const char *const spurdyn_choices_direction[];
 
 #define SPURDYN_KEYS(X)                                                                            \
     X(STUDY_NAME, "study", "name", TEXT, "", 0, 0, "case-a", NULL,                                 \
@@ -32,6 +35,9 @@ extern const char *const spurdyn_choices_none[];
     X(STUDY_CASE, "study", "case", CHOICE, "", 0, 0, "chaari", spurdyn_choices_case,               \
       "reference case whose values every key not set in the study takes: chaari (case A) or "      \
       "dias (case B)")                                                                             \
+    X(STUDY_KIND, "study", "kind", CHOICE, "", 0, 0, "simulate", spurdyn_choices_kind,             \
+      "what `spurdyn run` does: simulate, sweep, optimise, tolerance, table (optimal relief at "   \
+      "each sweep point) or bifurcation")                                                          \
     X(GEAR_Z1, "gear", "z1", INT, "", 5, 1000, "20", NULL, "pinion teeth")                         \
     X(GEAR_Z2, "gear", "z2", INT, "", 5, 1000, "40", NULL, "gear teeth")                           \
     X(GEAR_MODULE, "gear", "module_mm", REAL, "mm", 0.1, 100, "3", NULL, "normal module m")        \
@@ -248,7 +254,69 @@ extern const char *const spurdyn_choices_none[];
     X(OPT_SEED, "optimise", "seed", INT, "", 0, 9007199254740991.0, "1", NULL,                     \
       "base seed of the error draws and stochastic algorithms")                                    \
     X(OPT_THREADS, "optimise", "threads", INT, "", 0, 256, "0", NULL,                              \
-      "threads for draws and gradients (0: OpenMP default)")
+      "threads for draws and gradients (0: OpenMP default)")                                       \
+    X(SWEEP_AXIS1, "sweep", "axis1", TEXT, "", 0, 0, "none", NULL,                                 \
+      "study key of sweep axis 1 (section.key), or none")                                          \
+    X(SWEEP_VALUES1, "sweep", "values1", LIST, "", 0, 0, "none", NULL,                             \
+      "values of axis 1 in the key's unit: a list (a, b, c), ranges start:step:stop, or both")     \
+    X(SWEEP_AXIS2, "sweep", "axis2", TEXT, "", 0, 0, "none", NULL,                                 \
+      "study key of sweep axis 2 (section.key), or none")                                          \
+    X(SWEEP_VALUES2, "sweep", "values2", LIST, "", 0, 0, "none", NULL,                             \
+      "values of axis 2 in the key's unit: a list (a, b, c), ranges start:step:stop, or both")     \
+    X(SWEEP_AXIS3, "sweep", "axis3", TEXT, "", 0, 0, "none", NULL,                                 \
+      "study key of sweep axis 3 (section.key), or none")                                          \
+    X(SWEEP_VALUES3, "sweep", "values3", LIST, "", 0, 0, "none", NULL,                             \
+      "values of axis 3 in the key's unit: a list (a, b, c), ranges start:step:stop, or both")     \
+    X(SWEEP_AXIS4, "sweep", "axis4", TEXT, "", 0, 0, "none", NULL,                                 \
+      "study key of sweep axis 4 (section.key), or none")                                          \
+    X(SWEEP_VALUES4, "sweep", "values4", LIST, "", 0, 0, "none", NULL,                             \
+      "values of axis 4 in the key's unit: a list (a, b, c), ranges start:step:stop, or both")     \
+    X(SWEEP_DESIGN, "sweep", "design", CHOICE, "", 0, 0, "factorial", spurdyn_choices_design,      \
+      "factorial (every combination of the axes' values) or lhs (Latin hypercube over each "       \
+      "axis's span)")                                                                              \
+    X(SWEEP_SAMPLES, "sweep", "samples", INT, "", 1, 1000000, "20", NULL,                          \
+      "points of a Latin hypercube design")                                                        \
+    X(SWEEP_SEED, "sweep", "seed", INT, "", 0, 9007199254740991.0, "1", NULL,                      \
+      "seed of the Latin hypercube permutations and offsets")                                      \
+    X(SWEEP_METRICS, "sweep", "plot_metrics", LIST, "", 0, 0, "rms_accel", NULL,                   \
+      "metrics plotted (curves over axis 1, heat maps over axes 1 and 2); see `spurdyn help run`") \
+    X(SWEEP_SPECTRA, "sweep", "spectra", BOOL, "", 0, 0, "false", NULL,                            \
+      "also record the Welch PSD of the pinion bearing acceleration at each point ([signal])")     \
+    X(SWEEP_TRACES, "sweep", "traces", BOOL, "", 0, 0, "false", NULL,                              \
+      "also record the pinion bearing acceleration over two mesh periods at each point (centred "  \
+      "on the pit's passage when the defect is enabled)")                                          \
+    X(SWEEP_THREADS, "sweep", "threads", INT, "", 0, 256, "0", NULL,                               \
+      "threads evaluating points (0: OpenMP default)")                                             \
+    X(TOL_LEVELS, "tolerance", "levels_um", LIST, "um", 0, 0, "2,5,10,20", NULL,                   \
+      "profile-error tolerances e studied, ascending")                                             \
+    X(TOL_DRAWS, "tolerance", "draws", INT, "", 1, 1000000, "100", NULL,                           \
+      "Monte Carlo draws per tolerance (draw i uses errors.seed + i)")                             \
+    X(TOL_QUANTILE, "tolerance", "quantile", REAL, "", 0.01, 0.99, "0.9", NULL,                    \
+      "quantile of each metric reported and held under the target")                                \
+    X(TOL_TARGET, "tolerance", "target_rms_accel", REAL_OR_CHOICE, "m/s^2", 0, 1e12, "none",       \
+      spurdyn_choices_none,                                                                        \
+      "ceiling of the quantile of RMS pinion bearing acceleration: reports the largest "           \
+      "tolerance under it and its ISO 1328-1 grade")                                               \
+    X(TOL_PITTED, "tolerance", "pitted", BOOL, "", 0, 0, "false", NULL,                            \
+      "also run every level with the [defect] pit")                                                \
+    X(TOL_THREADS, "tolerance", "threads", INT, "", 0, 256, "0", NULL,                             \
+      "threads evaluating draws (0: OpenMP default)")                                              \
+    X(BIF_PARAM, "bifurcation", "parameter", TEXT, "", 0, 0, "operation.speed_rpm", NULL,          \
+      "key swept: operation.speed_rpm, operation.torque_Nm, system.backlash_um or "                \
+      "system.mesh_damping_ratio")                                                                 \
+    X(BIF_FROM, "bifurcation", "from", REAL, "", -1e12, 1e12, "1000", NULL,                        \
+      "first value, in the parameter's unit")                                                      \
+    X(BIF_TO, "bifurcation", "to", REAL, "", -1e12, 1e12, "30000", NULL,                           \
+      "last value, in the parameter's unit")                                                       \
+    X(BIF_STEPS, "bifurcation", "steps", INT, "", 2, 100000, "100", NULL,                          \
+      "values from `from` to `to`")                                                                \
+    X(BIF_TRANSIENT, "bifurcation", "transient_periods", INT, "", 0, 10000000, "300", NULL,        \
+      "mesh periods integrated before each value's section")                                       \
+    X(BIF_POINTS, "bifurcation", "points", INT, "", 1, 100000, "50", NULL,                         \
+      "section points (one per mesh period) per value")                                            \
+    X(BIF_DIRECTION, "bifurcation", "direction", CHOICE, "", 0, 0, "both",                         \
+      spurdyn_choices_direction,                                                                   \
+      "sweep up, down or both (continuation: each value starts from the previous one's state)")
 
 typedef enum spurdyn_key_id {
 #define SPURDYN_KEY_ENUM(id, ...) SPURDYN_KEY_##id,

@@ -13,12 +13,13 @@
 #include "keys.h"
 #include "spurdyn/version.h"
 
-#define MAX_LINE 190
+#define MAX_LINE         190
+#define SPURDYN_LIST_MAX 150
 
 typedef struct study_value {
     double num;
     int choice; /* index into choices; -1 for a number in a REAL_OR_CHOICE key */
-    char text[64];
+    char text[SPURDYN_LIST_MAX + 1]; /* TEXT and LIST values */
 } study_value;
 
 struct spurdyn_study {
@@ -58,6 +59,12 @@ static void format_range(const spurdyn_key_info *k, char *buf, size_t n)
         break;
     case SPURDYN_KEY_TEXT:
         snprintf(buf + used, n - used, "1 to 63 letters, digits, '-', '_' or '.'");
+        break;
+    case SPURDYN_KEY_LIST:
+        snprintf(buf + used, n - used,
+                 "up to %d characters: words and numbers separated by ',', ranges "
+                 "start:step:stop",
+                 SPURDYN_LIST_MAX);
         break;
     case SPURDYN_KEY_CHOICE:
         break;
@@ -165,6 +172,16 @@ static spurdyn_status parse_value(const spurdyn_key_info *k, const char *text, i
         memcpy(v.text, text, n + 1);
         break;
     }
+    case SPURDYN_KEY_LIST: {
+        size_t n = strlen(text);
+        if (n == 0 || n > SPURDYN_LIST_MAX)
+            return bad_value(k, text, "has the wrong length", line, diag);
+        for (size_t i = 0; i < n; i++)
+            if (!isalnum((unsigned char)text[i]) && !strchr("-_.+,: ", text[i]))
+                return bad_value(k, text, "has a character that is not allowed", line, diag);
+        memcpy(v.text, text, n + 1);
+        break;
+    }
     }
     *out = v;
     return SPURDYN_OK;
@@ -192,6 +209,7 @@ static void value_text(const spurdyn_key_info *k, const study_value *v, char *bu
         snprintf(buf, n, "%s", v->choice ? "true" : "false");
         break;
     case SPURDYN_KEY_TEXT:
+    case SPURDYN_KEY_LIST:
         snprintf(buf, n, "%s", v->text);
         break;
     }
@@ -279,7 +297,8 @@ static spurdyn_status unknown_key(const char *section, const char *name, int lin
         st = spurdyn_diagnostic_set(
             diag, SPURDYN_ERR_UNKNOWN_KEY, key,
             "unknown section [%.40s]; the sections are study, gear, mesh, "
-            "relief, operation, errors, system, defect, solver, signal, optimise",
+            "relief, operation, errors, system, defect, solver, signal, optimise, sweep, "
+            "tolerance, bifurcation",
             section);
     else
         st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNKNOWN_KEY, key,
@@ -573,7 +592,7 @@ char *spurdyn_study_dump(const spurdyn_study *s)
             section = k->section;
             tb_printf(&b, "\n[%s]\n", section);
         }
-        char range[200], val[64];
+        char range[200], val[SPURDYN_LIST_MAX + 1];
         format_range(k, range, sizeof range);
         value_text(k, &s->v[i], val, sizeof val);
         tb_printf(&b, "; %s (%s)\n%s = %s\n", k->doc, range, k->name, val);
@@ -596,7 +615,7 @@ spurdyn_status spurdyn_study_resolve(const spurdyn_study *s, spurdyn_case *out,
 #define NUM(id)    (v[SPURDYN_KEY_##id].num)
 #define CHOICE(id) (v[SPURDYN_KEY_##id].choice)
     memset(out, 0, sizeof *out);
-    snprintf(out->name, sizeof out->name, "%s", v[SPURDYN_KEY_STUDY_NAME].text);
+    snprintf(out->name, sizeof out->name, "%.63s", v[SPURDYN_KEY_STUDY_NAME].text);
 
     spurdyn_gear_params *g = &out->gear;
     spurdyn_gear_params_defaults(g);

@@ -1,0 +1,164 @@
+/*
+ * Plans of many runs: the points of a sweep or design table ([sweep] of a
+ * study: up to four axes over any study keys, full factorial or Latin
+ * hypercube), a runner that evaluates points in parallel and hands each
+ * finished one to the caller (who journals it), and the evaluations of one
+ * point: the steady-state metrics (with spectra and traces on request) or
+ * the optimal relief with its baseline and classic-rule references.
+ *
+ * A point is a set of study values as text, so a point's result depends on
+ * nothing but the study and its index: not on the number of threads or
+ * ranks nor on the order of evaluation. The library does no file I/O.
+ */
+#ifndef SPURDYN_PLAN_H
+#define SPURDYN_PLAN_H
+
+#include <signal.h>
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "spurdyn/status.h"
+#include "spurdyn/study.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define SPURDYN_PLAN_MAX_AXES   4
+#define SPURDYN_PLAN_MAX_POINTS 1000000
+
+typedef struct spurdyn_plan spurdyn_plan;
+
+/* Reads the study's [sweep] axes. Value lists: "a, b, c" (numbers or the
+ * key's words), ranges "start:step:stop" (stop included when the steps land
+ * on it), or both mixed; a Latin hypercube uses each axis's span (min to
+ * max of its values, "lo:hi" allowed) and [sweep] samples and seed, with
+ * values rounded to 6 significant digits (whole numbers for integer keys).
+ * Every point is applied to a copy of the study and resolved, so a bad
+ * value fails here, naming sweep.valuesN and its line. */
+spurdyn_status spurdyn_plan_create(const spurdyn_study *s, spurdyn_plan **out,
+                                   spurdyn_diagnostic *diag);
+void spurdyn_plan_destroy(spurdyn_plan *p);
+
+int spurdyn_plan_axes(const spurdyn_plan *p);
+const char *spurdyn_plan_axis_key(const spurdyn_plan *p, int axis);
+/* Distinct values of an axis in a factorial plan (the samples of an lhs). */
+int spurdyn_plan_axis_length(const spurdyn_plan *p, int axis);
+bool spurdyn_plan_is_factorial(const spurdyn_plan *p);
+long spurdyn_plan_points(const spurdyn_plan *p);
+/* The value of point (0-based; factorial: the last axis varies fastest)
+ * on an axis, as text in the key's unit; spurdyn_plan_number gives it as a
+ * number (NAN for a word). */
+const char *spurdyn_plan_value(const spurdyn_plan *p, long point, int axis);
+double spurdyn_plan_number(const spurdyn_plan *p, long point, int axis);
+/* Sets the point's values in s (a copy of the plan's study). */
+spurdyn_status spurdyn_plan_apply(const spurdyn_plan *p, long point, spurdyn_study *s,
+                                  spurdyn_diagnostic *diag);
+
+/* ---- the runner -------------------------------------------------------- */
+
+/* Evaluates one point into record (record_len values). A status other than
+ * SPURDYN_OK is the point's result (the record then holds NaN where it has
+ * no value); the runner goes on. */
+typedef spurdyn_status (*spurdyn_point_eval)(void *ctx, long point, double *record);
+/* Receives each finished point, one call at a time (never concurrently). */
+typedef void (*spurdyn_point_done)(void *ctx, long point, const double *record, spurdyn_status st);
+
+/* Evaluates every point whose skip[i] is 0 (skip may be NULL) on `threads`
+ * threads (0: OpenMP's default), dynamic scheduling. When *stop becomes
+ * non-zero no new point starts, and points that were running when it did
+ * are not reported (their results may be cut short). */
+spurdyn_status spurdyn_points_run(long npoints, const unsigned char *skip, size_t record_len,
+                                  spurdyn_point_eval eval, spurdyn_point_done done, void *ctx,
+                                  int threads, const volatile sig_atomic_t *stop);
+
+/* ---- one point: steady-state metrics ----------------------------------- */
+
+typedef enum spurdyn_metric {
+    SPURDYN_M_CONVERGED, /* 1 steady state reached, 0 not */
+    SPURDYN_M_PERIODS,   /* steady periods integrated before the window */
+    SPURDYN_M_RMS1,      /* RMS pinion bearing acceleration [m/s^2] */
+    SPURDYN_M_RMS2,      /* RMS gear bearing acceleration [m/s^2] */
+    SPURDYN_M_H1,        /* ... H5: pinion bearing acceleration at k f_m [m/s^2] */
+    SPURDYN_M_H2,
+    SPURDYN_M_H3,
+    SPURDYN_M_H4,
+    SPURDYN_M_H5,
+    SPURDYN_M_PPDTE,     /* [um] */
+    SPURDYN_M_MEAN_DTE,  /* [um] */
+    SPURDYN_M_MAX_FORCE, /* [N] */
+    SPURDYN_M_KD,        /* dynamic factor */
+    SPURDYN_M_LOSS,      /* contact-loss fraction */
+    SPURDYN_M_PTP,       /* peak-to-peak pinion bearing acceleration over the record [m/s^2] */
+    SPURDYN_M_KURTOSIS,  /* kurtosis of the pinion bearing acceleration over the record */
+    SPURDYN_M_COUNT
+} spurdyn_metric;
+
+/* Short name (plot_metrics) and column header with unit. */
+const char *spurdyn_metric_name(spurdyn_metric m);
+const char *spurdyn_metric_header(spurdyn_metric m);
+/* Index of a short or header name, or -1. */
+int spurdyn_metric_find(const char *name);
+
+typedef struct spurdyn_point_layout {
+    bool spectra, traces;
+    size_t nfreq;  /* PSD bins after the metrics (spectra) */
+    size_t ntrace; /* trace samples after those (traces): 2 steps_per_mesh + 1 */
+    size_t length; /* SPURDYN_M_COUNT + nfreq + ntrace */
+} spurdyn_point_layout;
+
+/* The record layout of a case: spectra over c->signal_revolutions
+ * revolutions in segments of c->signal_segment samples. */
+void spurdyn_point_layout_of(const struct spurdyn_case *c, bool spectra, bool traces,
+                             spurdyn_point_layout *out);
+
+/* Simulates the case to steady state and fills a record of the layout:
+ * the metrics, then (spectra) the Welch PSD of the pinion bearing
+ * acceleration [(m/s^2)^2/Hz] at bins i fs / segment, fs = steps_per_mesh f_m,
+ * then (traces) the pinion bearing acceleration [m/s^2] over the two mesh
+ * periods centred on the largest |acceleration| of the record (the pit's
+ * passage when there is one). A geometry or simulation failure returns its
+ * status with the reason. */
+spurdyn_status spurdyn_point_simulate(const struct spurdyn_case *c,
+                                      const spurdyn_point_layout *layout, double *record,
+                                      char *reason, size_t reason_size);
+
+/* ---- one point: the optimal relief (design tables) --------------------- */
+
+/* Rows of an optimised point: the baseline (x = 0, no relief), the classic
+ * rule (long linear tip relief = single-pair deflection at the design load,
+ * x = 0), the best healthy design and, when optim.pitted, the best pitted
+ * one; each row has the fields below. */
+enum {
+    SPURDYN_TROW_BASELINE,
+    SPURDYN_TROW_CLASSIC,
+    SPURDYN_TROW_HEALTHY,
+    SPURDYN_TROW_PITTED,
+    SPURDYN_TROW_COUNT
+};
+enum {
+    SPURDYN_TF_OBJECTIVE,        /* in the healthy condition, objective's unit */
+    SPURDYN_TF_OBJECTIVE_PITTED, /* with the pit (NaN if optim.pitted is false) */
+    SPURDYN_TF_X1,
+    SPURDYN_TF_X2,
+    SPURDYN_TF_AMOUNT_UM,
+    SPURDYN_TF_LENGTH_MM,
+    SPURDYN_TF_TOLERANCE_UM,
+    SPURDYN_TF_TYPE,  /* spurdyn_relief_type */
+    SPURDYN_TF_SHAPE, /* spurdyn_relief_shape */
+    SPURDYN_TF_EVALUATIONS,
+    SPURDYN_TF_COUNT
+};
+#define SPURDYN_TABLE_RECORD (SPURDYN_TROW_COUNT * SPURDYN_TF_COUNT)
+
+/* Runs the optimiser of c->optim (on one thread unless c->optim.threads
+ * says otherwise) and fills a record of SPURDYN_TABLE_RECORD values,
+ * row-major by row. The search stops early when *stop becomes non-zero. */
+spurdyn_status spurdyn_point_optimise(const struct spurdyn_case *c, double *record,
+                                      const volatile sig_atomic_t *stop, char *reason,
+                                      size_t reason_size);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
