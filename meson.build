@@ -28,6 +28,8 @@ inih_dep = dependency('inih')
 jansson_dep = dependency('jansson')
 plplot_dep = dependency('plplot')
 openmp_dep = dependency('openmp')
+# Optional: spread sweep, table and Monte Carlo points across MPI ranks.
+mpi_dep = dependency('mpi', language : 'c', required : get_option('mpi'))
 
 inc = include_directories('include')
 

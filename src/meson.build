@@ -16,6 +16,7 @@ spurdyn_sources = files(
   'nonlinear/nonlinear.c',
   'optim/optim.c',
   'studies/tolerance.c',
+  'plan/plan.c',
 )
 
 spurdyn_lib_deps = [m_dep, gsl_dep, inih_dep, fftw_dep, nlopt_dep, ipopt_dep, openmp_dep]
@@ -38,7 +39,8 @@ spurdyn_output_dep = declare_dependency(link_with : spurdyn_output_lib,
 spurdyn_exe = executable('spurdyn',
   files('cli/main.c', 'cli/cmd_mesh.c', 'cli/cmd_simulate.c', 'cli/cmd_modes.c',
     'cli/cmd_spectrum.c', 'cli/cmd_nonlinear.c', 'cli/cmd_optimise.c',
-    'cli/cmd_tolerance.c', 'cli/common.c'),
+    'cli/cmd_tolerance.c', 'cli/cmd_run.c', 'cli/points.c', 'cli/common.c'),
   include_directories : [inc, version_inc],
-  dependencies : [spurdyn_output_dep, openmp_dep],
+  dependencies : [spurdyn_output_dep, openmp_dep, mpi_dep],
+  c_args : mpi_dep.found() ? ['-DSPURDYN_HAVE_MPI'] : [],
   install : true)

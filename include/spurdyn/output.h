@@ -21,6 +21,10 @@ typedef struct spurdyn_output spurdyn_output;
  * On failure returns SPURDYN_ERR_IO and a sentence in err. */
 spurdyn_status spurdyn_output_begin(const char *dir, spurdyn_output **out, char *err,
                                     size_t err_size);
+/* Creates dir and its parents if needed (SPURDYN_ERR_IO and a sentence in
+ * err if it cannot). */
+spurdyn_status spurdyn_output_mkdir(const char *dir, char *err, size_t err_size);
+
 /* Moves every staged file into the folder (rename, atomic per file) and
  * destroys the handle. */
 spurdyn_status spurdyn_output_commit(spurdyn_output *o, char *err, size_t err_size);
@@ -60,6 +64,18 @@ typedef struct spurdyn_figure {
 
 /* Draws the figure with PLplot into name.svg and name.png. */
 spurdyn_status spurdyn_output_figure(spurdyn_output *o, const spurdyn_figure *f);
+
+/* A heat map of z over an nx x ny grid (z[i * ny + j] at x[i], y[j]; x and
+ * y ascending, spacing free: each cell reaches half-way to its
+ * neighbours; NaN cells stay blank), with a colour bar labelled zlabel,
+ * into name.svg and name.png. */
+typedef struct spurdyn_heatmap {
+    const char *name, *title, *xlabel, *ylabel, *zlabel;
+    size_t nx, ny;
+    const double *x, *y, *z;
+} spurdyn_heatmap;
+
+spurdyn_status spurdyn_output_heatmap(spurdyn_output *o, const spurdyn_heatmap *h);
 
 #ifdef __cplusplus
 }

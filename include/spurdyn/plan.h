@@ -91,6 +91,7 @@ typedef enum spurdyn_metric {
     SPURDYN_M_LOSS,      /* contact-loss fraction */
     SPURDYN_M_PTP,       /* peak-to-peak pinion bearing acceleration over the record [m/s^2] */
     SPURDYN_M_KURTOSIS,  /* kurtosis of the pinion bearing acceleration over the record */
+    SPURDYN_M_FM,        /* mesh frequency [Hz] */
     SPURDYN_M_COUNT
 } spurdyn_metric;
 

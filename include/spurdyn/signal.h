@@ -5,9 +5,9 @@
  * factor, kurtosis, the time-synchronous average, FM4 and NA4). Knows
  * nothing about gears beyond "harmonic k of a period that fits the record".
  *
- * FFTW plans are made once per length in spurdyn_spectrum_create (the only
- * call that is not thread-safe: make engines before starting threads, one
- * engine per thread).
+ * FFTW plans are made once per engine in spurdyn_spectrum_create; creating
+ * and destroying engines is serialised (FFTW's planner is not thread-safe),
+ * and each engine is used by one thread at a time.
  */
 #ifndef SPURDYN_SIGNAL_H
 #define SPURDYN_SIGNAL_H

@@ -14,6 +14,9 @@ extern const cli_command cli_command_bifurcation;
 extern const cli_command cli_command_lyapunov;
 extern const cli_command cli_command_optimise;
 extern const cli_command cli_command_tolerance;
+extern const cli_command cli_command_sweep;
+extern const cli_command cli_command_table;
+extern const cli_command cli_command_run;
 
 /* The simulate JSON object (shared with commands that report simulations). */
 struct json_t;

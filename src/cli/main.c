@@ -5,12 +5,13 @@
 
 #include "commands.h"
 #include "common.h"
+#include "points.h"
 #include "spurdyn/version.h"
 
 static const cli_command *const commands[] = {
-    &cli_command_mesh,     &cli_command_simulate, &cli_command_modes,
-    &cli_command_spectrum, &cli_command_poincare, &cli_command_bifurcation,
-    &cli_command_lyapunov, &cli_command_optimise, &cli_command_tolerance,
+    &cli_command_mesh,      &cli_command_simulate,    &cli_command_modes,    &cli_command_spectrum,
+    &cli_command_poincare,  &cli_command_bifurcation, &cli_command_lyapunov, &cli_command_optimise,
+    &cli_command_tolerance, &cli_command_sweep,       &cli_command_table,    &cli_command_run,
 };
 #define NCOMMANDS ((int)(sizeof commands / sizeof commands[0]))
 
@@ -37,7 +38,18 @@ static const cli_command *find(const char *name)
     return NULL;
 }
 
+static int dispatch(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+    if (cli_mpi_init(&argc, &argv))
+        return EXIT_RUNTIME;
+    int rc = dispatch(argc, argv);
+    cli_mpi_finalize();
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     if (argc < 2) {
         usage(stderr);

@@ -48,6 +48,16 @@ static int mkdir_p(const char *dir)
     return 0;
 }
 
+spurdyn_status spurdyn_output_mkdir(const char *dir, char *err, size_t err_size)
+{
+    if (!dir || !*dir || mkdir_p(dir)) {
+        snprintf(err, err_size, "cannot create output folder '%s': %s", dir ? dir : "",
+                 dir && *dir ? strerror(errno) : "empty name");
+        return SPURDYN_ERR_IO;
+    }
+    return SPURDYN_OK;
+}
+
 spurdyn_status spurdyn_output_begin(const char *dir, spurdyn_output **out, char *err,
                                     size_t err_size)
 {
@@ -303,5 +313,94 @@ spurdyn_status spurdyn_output_figure(spurdyn_output *o, const spurdyn_figure *f)
     spurdyn_status st = draw(o, f, "svg", "svg");
     if (!st)
         st = draw(o, f, "pngcairo", "png");
+    return st;
+}
+
+/* Cell edges half-way between ascending centres (a lone centre gets +-0.5). */
+static void cell_edges(const double *c, size_t n, double *e)
+{
+    for (size_t i = 1; i < n; i++)
+        e[i] = 0.5 * (c[i - 1] + c[i]);
+    e[0] = n > 1 ? c[0] - (e[1] - c[0]) : c[0] - 0.5;
+    e[n] = n > 1 ? c[n - 1] + (c[n - 1] - e[n - 1]) : c[0] + 0.5;
+}
+
+static spurdyn_status draw_heatmap(spurdyn_output *o, const spurdyn_heatmap *h, const char *device,
+                                   const char *ext, const double *ex, const double *ey)
+{
+    char name[96];
+    snprintf(name, sizeof name, "%s.%s", h->name, ext);
+    spurdyn_status st = add_file(o, name);
+    if (st)
+        return st;
+    double zmin = INFINITY, zmax = -INFINITY;
+    for (size_t i = 0; i < h->nx * h->ny; i++)
+        if (isfinite(h->z[i])) {
+            zmin = fmin(zmin, h->z[i]);
+            zmax = fmax(zmax, h->z[i]);
+        }
+    if (!(zmax > zmin)) {
+        double c = isfinite(zmin) ? zmin : 0.0;
+        zmin = c - 0.5;
+        zmax = c + 0.5;
+    }
+    plsdev(device);
+    plsfnam(staged(o, name));
+    plspage(0.0, 0.0, 900, 640, 0, 0);
+    set_palette();
+    plscmap1n(256);
+    /* viridis-like ramp: dark blue, teal, yellow */
+    PLFLT pos[3] = {0.0, 0.5, 1.0}, r[3] = {0.27, 0.13, 0.99}, g[3] = {0.00, 0.57, 0.91},
+          b[3] = {0.33, 0.55, 0.14};
+    plscmap1l(1, 3, pos, r, g, b, NULL);
+    plinit();
+    pladv(0);
+    plvpor(0.1, 0.78, 0.1, 0.9);
+    plwind(ex[0], ex[h->nx], ey[0], ey[h->ny]);
+    for (size_t i = 0; i < h->nx; i++)
+        for (size_t j = 0; j < h->ny; j++) {
+            double v = h->z[i * h->ny + j];
+            if (!isfinite(v))
+                continue;
+            PLFLT px[4] = {ex[i], ex[i + 1], ex[i + 1], ex[i]},
+                  py[4] = {ey[j], ey[j], ey[j + 1], ey[j + 1]};
+            plcol1((v - zmin) / (zmax - zmin));
+            plfill(4, px, py);
+        }
+    plcol0(1);
+    plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+    pllab(h->xlabel ? h->xlabel : "", h->ylabel ? h->ylabel : "", h->title ? h->title : "");
+    /* the colour bar: a column of cells on the right */
+    plvpor(0.84, 0.87, 0.1, 0.9);
+    plwind(0.0, 1.0, zmin, zmax);
+    for (int k = 0; k < 128; k++) {
+        double z0 = zmin + (zmax - zmin) * k / 128.0, z1 = zmin + (zmax - zmin) * (k + 1) / 128.0;
+        PLFLT px[4] = {0, 1, 1, 0}, py[4] = {z0, z0, z1, z1};
+        plcol1((k + 0.5) / 128.0);
+        plfill(4, px, py);
+    }
+    plcol0(1);
+    plbox("bc", 0.0, 0, "bcmstv", 0.0, 0);
+    plmtex("r", 6.0, 0.5, 0.5, h->zlabel ? h->zlabel : "");
+    plend();
+    struct stat sb;
+    return (stat(staged(o, name), &sb) == 0 && sb.st_size > 0) ? SPURDYN_OK : SPURDYN_ERR_IO;
+}
+
+spurdyn_status spurdyn_output_heatmap(spurdyn_output *o, const spurdyn_heatmap *h)
+{
+    if (!o || !h || !h->name || h->nx < 1 || h->ny < 1 || !h->x || !h->y || !h->z)
+        return SPURDYN_ERR_INVALID_ARG;
+    double *ex = malloc(sizeof(double) * (h->nx + 1)), *ey = malloc(sizeof(double) * (h->ny + 1));
+    spurdyn_status st = SPURDYN_ERR_NOMEM;
+    if (ex && ey) {
+        cell_edges(h->x, h->nx, ex);
+        cell_edges(h->y, h->ny, ey);
+        st = draw_heatmap(o, h, "svg", "svg", ex, ey);
+        if (!st)
+            st = draw_heatmap(o, h, "pngcairo", "png", ex, ey);
+    }
+    free(ex);
+    free(ey);
     return st;
 }

@@ -39,8 +39,12 @@ spurdyn_status spurdyn_spectrum_create(size_t n, spurdyn_spectrum **out)
         spurdyn_spectrum_destroy(sp);
         return SPURDYN_ERR_NOMEM;
     }
-    sp->plan = fftw_plan_dft_r2c_1d((int)n, sp->in, sp->out, FFTW_ESTIMATE);
-    sp->inverse = fftw_plan_dft_c2r_1d((int)n, sp->spec, sp->back, FFTW_ESTIMATE);
+    /* FFTW's planner is not thread-safe: one thread plans at a time */
+#pragma omp critical(spurdyn_fftw_planner)
+    {
+        sp->plan = fftw_plan_dft_r2c_1d((int)n, sp->in, sp->out, FFTW_ESTIMATE);
+        sp->inverse = fftw_plan_dft_c2r_1d((int)n, sp->spec, sp->back, FFTW_ESTIMATE);
+    }
     if (!sp->plan || !sp->inverse) {
         spurdyn_spectrum_destroy(sp);
         return SPURDYN_ERR_NOMEM;
@@ -53,10 +57,13 @@ void spurdyn_spectrum_destroy(spurdyn_spectrum *sp)
 {
     if (!sp)
         return;
-    if (sp->plan)
-        fftw_destroy_plan(sp->plan);
-    if (sp->inverse)
-        fftw_destroy_plan(sp->inverse);
+#pragma omp critical(spurdyn_fftw_planner)
+    {
+        if (sp->plan)
+            fftw_destroy_plan(sp->plan);
+        if (sp->inverse)
+            fftw_destroy_plan(sp->inverse);
+    }
     fftw_free(sp->in);
     fftw_free(sp->back);
     fftw_free(sp->out);

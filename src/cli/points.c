@@ -1,0 +1,422 @@
+/* Parallel points with a journal of finished ones, optionally across MPI ranks. */
+#include "points.h"
+
+#include <errno.h>
+#include <glob.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "spurdyn/output.h"
+
+#ifdef SPURDYN_HAVE_MPI
+#include <mpi.h>
+#endif
+
+static int mpi_rank = 0, mpi_size = 1;
+
+int cli_mpi_init(int *argc, char ***argv)
+{
+#ifdef SPURDYN_HAVE_MPI
+    int provided;
+    if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+        return EXIT_RUNTIME;
+    MPI_Comm_rank(MPI_COMM_WORLD, &mpi_rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &mpi_size);
+#else
+    (void)argc;
+    (void)argv;
+#endif
+    return EXIT_OK;
+}
+
+void cli_mpi_finalize(void)
+{
+#ifdef SPURDYN_HAVE_MPI
+    MPI_Finalize();
+#endif
+}
+
+int cli_mpi_rank(void)
+{
+    return mpi_rank;
+}
+
+int cli_mpi_size(void)
+{
+    return mpi_size;
+}
+
+/* ---- journal ----------------------------------------------------------- */
+
+void cli_journal_path(const char *out_dir, char *buf, size_t size)
+{
+    snprintf(buf, size, "%s/run.journal", out_dir);
+}
+
+static void rank_journal_path(const char *out_dir, int rank, char *buf, size_t size)
+{
+    if (rank == 0)
+        cli_journal_path(out_dir, buf, size);
+    else
+        snprintf(buf, size, "%s/run.journal.rank%d", out_dir, rank);
+}
+
+/* FNV-1a over the study's dump, thread counts left out (they do not change
+ * any result). */
+static uint64_t study_hash(const spurdyn_study *s)
+{
+    char *dump = spurdyn_study_dump(s);
+    uint64_t h = 1469598103934665603ull;
+    for (const char *line = dump; line && *line;) {
+        const char *nl = strchr(line, '\n');
+        size_t n = nl ? (size_t)(nl - line) + 1 : strlen(line);
+        if (strncmp(line, "threads =", 9))
+            for (size_t i = 0; i < n; i++)
+                h = (h ^ (unsigned char)line[i]) * 1099511628211ull;
+        line += n;
+    }
+    free(dump);
+    return h;
+}
+
+static void journal_header(const cli_points *p, const spurdyn_study *s, char *buf, size_t size)
+{
+    snprintf(buf, size, "spurdyn-journal 1 %s points=%ld record=%zu study=%016" PRIx64 "\n",
+             p->what, p->npoints, p->record_len, study_hash(s));
+}
+
+/* Reads one journal into the records; a line cut short (no newline) ends
+ * it. keep (may be NULL) receives its whole point lines, to rewrite it. */
+static int journal_read(const char *path, const char *header, cli_points *p, unsigned char *done,
+                        FILE *keep)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return errno == ENOENT ? EXIT_OK : EXIT_RUNTIME;
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t n = getline(&line, &cap, f);
+    if (n <= 0 || strcmp(line, header)) {
+        fprintf(stderr,
+                "spurdyn: error: %s is the journal of another study or run (its first line "
+                "differs); remove it to start afresh\n",
+                path);
+        free(line);
+        fclose(f);
+        return EXIT_INPUT;
+    }
+    double *rec = malloc(sizeof(double) * p->record_len);
+    while (rec && (n = getline(&line, &cap, f)) > 0) {
+        if (line[n - 1] != '\n')
+            break; /* the run was killed while writing this line */
+        char *s = line, *end;
+        long point = strtol(s, &end, 10);
+        if (end == s || point < 0 || point >= p->npoints)
+            break;
+        s = end;
+        long st = strtol(s, &end, 10);
+        if (end == s)
+            break;
+        size_t k = 0;
+        for (s = end; k < p->record_len; k++, s = end) {
+            rec[k] = strtod(s, &end);
+            if (end == s)
+                break;
+        }
+        if (k < p->record_len)
+            break;
+        if (!done[point]) {
+            done[point] = 1;
+            p->status[point] = (int)st;
+            memcpy(p->records + (size_t)point * p->record_len, rec, sizeof(double) * p->record_len);
+            p->resumed++;
+        }
+        if (keep)
+            fputs(line, keep);
+    }
+    free(rec);
+    free(line);
+    fclose(f);
+    return EXIT_OK;
+}
+
+typedef struct run_ctx {
+    cli_points *p;
+    unsigned char *done;
+    FILE *journal;
+    bool journal_failed;
+    long finished, total_todo;
+    double t0, last;
+    bool quiet;
+    long *mine; /* points this rank computed */
+    long nmine;
+} run_ctx;
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static spurdyn_status eval_point(void *ctx, long point, double *rec)
+{
+    const run_ctx *r = ctx;
+    return r->p->eval(r->p->ctx, point, rec);
+}
+
+static void on_done(void *ctx, long point, const double *rec, spurdyn_status st)
+{
+    run_ctx *r = ctx;
+    cli_points *p = r->p;
+    memcpy(p->records + (size_t)point * p->record_len, rec, sizeof(double) * p->record_len);
+    p->status[point] = st;
+    r->done[point] = 1;
+    r->mine[r->nmine++] = point;
+    p->computed++;
+    r->finished++;
+    if (r->journal && !r->journal_failed) {
+        fprintf(r->journal, "%ld %d", point, (int)st);
+        for (size_t k = 0; k < p->record_len; k++)
+            fprintf(r->journal, " %a", rec[k]);
+        fputc('\n', r->journal);
+        /* flushed to the kernel: a SIGKILL loses nothing already written */
+        if (fflush(r->journal) || ferror(r->journal))
+            r->journal_failed = true;
+    }
+    double t = now();
+    if (!r->quiet && (t - r->last > 0.5 || r->finished == r->total_todo)) {
+        r->last = t;
+        double el = t - r->t0,
+               left = el / (double)r->finished * (double)(r->total_todo - r->finished);
+        fprintf(stderr, "\rspurdyn %s: %ld / %ld points", p->what, p->resumed + r->finished,
+                p->npoints);
+        if (mpi_size > 1)
+            fprintf(stderr, " on rank %d of %d", mpi_rank, mpi_size);
+        if (p->resumed)
+            fprintf(stderr, " (%ld from the journal)", p->resumed);
+        fprintf(stderr, ", %.1f s, about %.0f s left   ", el, left);
+    }
+}
+
+#ifdef SPURDYN_HAVE_MPI
+/* Sends every rank's computed points to rank 0. */
+static int gather(cli_points *p, run_ctx *r)
+{
+    int n = (int)r->nmine, *counts = NULL, *displs = NULL, *rcounts = NULL, *rdispls = NULL;
+    long *idx = NULL;
+    int *st = NULL;
+    double *rec = NULL, *mine_rec = malloc(sizeof(double) * p->record_len * (size_t)(n + 1));
+    int *mine_st = malloc(sizeof(int) * (size_t)(n + 1));
+    if (!mine_rec || !mine_st)
+        MPI_Abort(MPI_COMM_WORLD, EXIT_RUNTIME);
+    for (int i = 0; i < n; i++) {
+        memcpy(mine_rec + (size_t)i * p->record_len,
+               p->records + (size_t)r->mine[i] * p->record_len, sizeof(double) * p->record_len);
+        mine_st[i] = p->status[r->mine[i]];
+    }
+    if (mpi_rank == 0) {
+        counts = malloc(sizeof(int) * (size_t)mpi_size);
+        displs = malloc(sizeof(int) * (size_t)mpi_size);
+        rcounts = malloc(sizeof(int) * (size_t)mpi_size);
+        rdispls = malloc(sizeof(int) * (size_t)mpi_size);
+    }
+    MPI_Gather(&n, 1, MPI_INT, counts, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    long total = 0;
+    if (mpi_rank == 0) {
+        for (int k = 0; k < mpi_size; k++) {
+            displs[k] = (int)total;
+            rcounts[k] = counts[k] * (int)p->record_len;
+            rdispls[k] = (int)total * (int)p->record_len;
+            total += counts[k];
+        }
+        idx = malloc(sizeof(long) * (size_t)(total + 1));
+        st = malloc(sizeof(int) * (size_t)(total + 1));
+        rec = malloc(sizeof(double) * p->record_len * (size_t)(total + 1));
+        if (!idx || !st || !rec)
+            MPI_Abort(MPI_COMM_WORLD, EXIT_RUNTIME);
+    }
+    MPI_Gatherv(r->mine, n, MPI_LONG, idx, counts, displs, MPI_LONG, 0, MPI_COMM_WORLD);
+    MPI_Gatherv(mine_st, n, MPI_INT, st, counts, displs, MPI_INT, 0, MPI_COMM_WORLD);
+    MPI_Gatherv(mine_rec, n * (int)p->record_len, MPI_DOUBLE, rec, rcounts, rdispls, MPI_DOUBLE, 0,
+                MPI_COMM_WORLD);
+    if (mpi_rank == 0)
+        for (long i = 0; i < total; i++) {
+            long pt = idx[i];
+            if (!r->done[pt])
+                p->computed++;
+            r->done[pt] = 1;
+            p->status[pt] = st[i];
+            memcpy(p->records + (size_t)pt * p->record_len, rec + (size_t)i * p->record_len,
+                   sizeof(double) * p->record_len);
+        }
+    free(counts);
+    free(displs);
+    free(rcounts);
+    free(rdispls);
+    free(idx);
+    free(st);
+    free(rec);
+    free(mine_rec);
+    free(mine_st);
+    return EXIT_OK;
+}
+#endif
+
+int cli_points_run(const cli_options *opt, const spurdyn_study *study, const char *out_dir,
+                   cli_points *p, bool *is_root)
+{
+    *is_root = mpi_rank == 0;
+    p->resumed = p->computed = 0;
+    const size_t total = (size_t)p->npoints * p->record_len;
+    p->records = malloc(sizeof(double) * (total ? total : 1));
+    p->status = malloc(sizeof(int) * (size_t)(p->npoints ? p->npoints : 1));
+    unsigned char *done = calloc((size_t)p->npoints + 1, 1);
+    unsigned char *skip = calloc((size_t)p->npoints + 1, 1);
+    long *mine = malloc(sizeof(long) * (size_t)(p->npoints + 1));
+    if (!p->records || !p->status || !done || !skip || !mine) {
+        free(done);
+        free(skip);
+        free(mine);
+        fprintf(stderr, "spurdyn: error: out of memory for %ld points\n", p->npoints);
+        return EXIT_RUNTIME;
+    }
+    for (size_t i = 0; i < total; i++)
+        p->records[i] = NAN;
+    for (long i = 0; i < p->npoints; i++)
+        p->status[i] = SPURDYN_OK;
+    run_ctx r = {.p = p, .done = done, .quiet = opt->quiet || mpi_rank != 0, .mine = mine};
+    int rc = EXIT_OK;
+    char path[1200];
+    if (out_dir) {
+        char err[300];
+        if (spurdyn_output_mkdir(out_dir, err, sizeof err)) {
+            fprintf(stderr, "spurdyn: error: %s\n", err);
+            rc = EXIT_INPUT;
+            goto out;
+        }
+        char header[200], pattern[1200];
+        journal_header(p, study, header, sizeof header);
+        /* every rank's journal: the points of earlier runs on any number of ranks */
+        snprintf(pattern, sizeof pattern, "%s/run.journal*", out_dir);
+        rank_journal_path(out_dir, mpi_rank, path, sizeof path);
+        glob_t g;
+        int gr = glob(pattern, 0, NULL, &g);
+        char tmp[1300];
+        snprintf(tmp, sizeof tmp, "%s.tmp", path);
+        FILE *keep = fopen(tmp, "w");
+        if (!keep) {
+            fprintf(stderr, "spurdyn: error: cannot write the journal %s: %s\n", tmp,
+                    strerror(errno));
+            rc = EXIT_INPUT;
+            if (!gr)
+                globfree(&g);
+            goto out;
+        }
+        fputs(header, keep);
+        for (size_t i = 0; !gr && i < g.gl_pathc && !rc; i++) {
+            size_t L = strlen(g.gl_pathv[i]);
+            if (L > 4 && !strcmp(g.gl_pathv[i] + L - 4, ".tmp"))
+                continue;
+            /* only this rank's own journal is rewritten (without a cut line) */
+            bool own = !strcmp(g.gl_pathv[i], path);
+            rc = journal_read(g.gl_pathv[i], header, p, done, own ? keep : NULL);
+        }
+        if (!gr)
+            globfree(&g);
+        bool bad = fflush(keep) != 0;
+        bad |= fsync(fileno(keep)) != 0;
+        bad |= fclose(keep) != 0;
+        if (bad || rc || rename(tmp, path)) {
+            if (!rc)
+                fprintf(stderr, "spurdyn: error: cannot write the journal %s\n", path);
+            unlink(tmp);
+            rc = rc ? rc : EXIT_RUNTIME;
+            goto out;
+        }
+        r.journal = fopen(path, "a");
+        if (!r.journal) {
+            fprintf(stderr, "spurdyn: error: cannot append to the journal %s: %s\n", path,
+                    strerror(errno));
+            rc = EXIT_INPUT;
+            goto out;
+        }
+    }
+    /* the k-th unfinished point goes to rank k mod size */
+    long k = 0;
+    for (long i = 0; i < p->npoints; i++) {
+        skip[i] = done[i];
+        if (!done[i])
+            skip[i] = (k++ % mpi_size) != mpi_rank;
+    }
+    r.total_todo = 0;
+    for (long i = 0; i < p->npoints; i++)
+        r.total_todo += !skip[i];
+    if (!r.quiet && p->resumed)
+        fprintf(stderr, "spurdyn %s: resuming: %ld of %ld points are in the journal\n", p->what,
+                p->resumed, p->npoints);
+    r.t0 = now();
+    r.last = r.t0;
+    spurdyn_status st = spurdyn_points_run(p->npoints, skip, p->record_len, eval_point, on_done, &r,
+                                           p->threads, &cli_interrupted);
+    if (!r.quiet && r.finished)
+        fprintf(stderr, "\n");
+    if (r.journal && (fclose(r.journal) || r.journal_failed)) {
+        fprintf(stderr, "spurdyn: error: writing the journal %s failed\n", path);
+        rc = EXIT_RUNTIME;
+    }
+    r.journal = NULL;
+    if (st) {
+        fprintf(stderr, "spurdyn: error: %s\n", spurdyn_status_message(st));
+        rc = EXIT_RUNTIME;
+    }
+#ifdef SPURDYN_HAVE_MPI
+    if (mpi_size > 1) {
+        int stop = cli_interrupted != 0 || rc != EXIT_OK, any = 0;
+        MPI_Allreduce(&stop, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+        gather(p, &r);
+        if (any && !rc)
+            rc = EXIT_INTERRUPTED;
+    }
+#endif
+    if (!rc && cli_interrupted)
+        rc = EXIT_INTERRUPTED;
+    if (!rc)
+        for (long i = 0; i < p->npoints && *is_root; i++)
+            if (!done[i]) {
+                rc = EXIT_INTERRUPTED; /* a point no rank finished */
+                break;
+            }
+    if (rc == EXIT_INTERRUPTED && *is_root)
+        fprintf(stderr,
+                "spurdyn: interrupted by %s: %ld of %ld points are finished%s%s; the same command "
+                "resumes from there\n",
+                cli_signal_name(), p->resumed + p->computed, p->npoints,
+                out_dir ? " and journaled in " : " (no --out, so no journal)",
+                out_dir ? out_dir : "");
+out:
+    free(done);
+    free(skip);
+    free(mine);
+    return rc;
+}
+
+void cli_points_finish(const char *out_dir)
+{
+    if (!out_dir || mpi_rank != 0)
+        return;
+    char pattern[1200];
+    snprintf(pattern, sizeof pattern, "%s/run.journal*", out_dir);
+    glob_t g;
+    if (glob(pattern, 0, NULL, &g))
+        return;
+    for (size_t i = 0; i < g.gl_pathc; i++)
+        unlink(g.gl_pathv[i]);
+    globfree(&g);
+}
