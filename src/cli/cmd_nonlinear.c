@@ -192,40 +192,47 @@ static int progress(void *ctx, int done, int total)
 
 static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
 {
-    if (!opt_param || !opt_from || !opt_to || !opt_steps) {
-        fprintf(stderr,
-                "spurdyn: error: bifurcation needs --param KEY --from A --to B --steps N\n");
+    /* the options are the [bifurcation] keys, given on the command line */
+    const cli_flag_key flags[] = {{"--param", opt_param, "bifurcation.parameter"},
+                                  {"--from", opt_from, "bifurcation.from"},
+                                  {"--to", opt_to, "bifurcation.to"},
+                                  {"--steps", opt_steps, "bifurcation.steps"},
+                                  {"--transient", opt_transient, "bifurcation.transient_periods"},
+                                  {"--points", opt_points, "bifurcation.points"},
+                                  {"--direction", opt_direction, "bifurcation.direction"},
+                                  {NULL, NULL, NULL}};
+    int rc = cli_flags_to_keys(opt, study, flags);
+    if (rc)
+        return rc;
+    char pname[80], dirname[16];
+    spurdyn_study_value_text(study, "bifurcation.parameter", pname, sizeof pname);
+    spurdyn_study_value_text(study, "bifurcation.direction", dirname, sizeof dirname);
+    double from = spurdyn_study_value(study, "bifurcation.from"),
+           to = spurdyn_study_value(study, "bifurcation.to");
+    if (!isfinite(from) || !isfinite(to)) {
+        fprintf(stderr, "spurdyn: error: bifurcation needs its range: bifurcation.from and "
+                        "bifurcation.to (or --from A --to B)\n");
         return EXIT_INPUT;
     }
-    int param = spurdyn_sweep_param_from_key(opt_param);
+    int param = spurdyn_sweep_param_from_key(pname);
     if (param < 0) {
         fprintf(stderr,
-                "spurdyn: error: --param %s: can sweep operation.speed_rpm, operation.torque_Nm, "
-                "system.backlash_um or system.mesh_damping_ratio\n",
-                opt_param);
+                "spurdyn: error: bifurcation.parameter %s: can sweep operation.speed_rpm, "
+                "operation.torque_Nm, system.backlash_um or system.mesh_damping_ratio\n",
+                pname);
         return EXIT_INPUT;
     }
-    const spurdyn_key_info *ki = spurdyn_study_key(spurdyn_study_key_find(opt_param));
-    double from, to;
-    int steps, transient, npoints, rc;
-    if ((rc = cli_number("--from", opt_from, ki->min, ki->max, &from)) ||
-        (rc = cli_number("--to", opt_to, ki->min, ki->max, &to)) ||
-        (rc = int_option("--steps", opt_steps, 2, 100000, 0, &steps)) ||
-        (rc = int_option("--transient", opt_transient, 0, 10000000, 300, &transient)) ||
-        (rc = int_option("--points", opt_points, 1, 100000, 50, &npoints)))
-        return rc;
-    int dirs = 3;
-    if (opt_direction) {
-        if (!strcmp(opt_direction, "up"))
-            dirs = 1;
-        else if (!strcmp(opt_direction, "down"))
-            dirs = 2;
-        else if (strcmp(opt_direction, "both")) {
-            fprintf(stderr, "spurdyn: error: --direction %s: expected up, down or both\n",
-                    opt_direction);
-            return EXIT_INPUT;
-        }
+    const spurdyn_key_info *ki = spurdyn_study_key(spurdyn_study_key_find(pname));
+    if (!(from >= ki->min && from <= ki->max && to >= ki->min && to <= ki->max)) {
+        fprintf(stderr,
+                "spurdyn: error: bifurcation from %g to %g: %s takes values in [%g, %g] %s\n", from,
+                to, pname, ki->min, ki->max, ki->unit);
+        return EXIT_INPUT;
     }
+    const int steps = (int)spurdyn_study_value(study, "bifurcation.steps"),
+              transient = (int)spurdyn_study_value(study, "bifurcation.transient_periods"),
+              npoints = (int)spurdyn_study_value(study, "bifurcation.points");
+    const int dirs = !strcmp(dirname, "up") ? 1 : !strcmp(dirname, "down") ? 2 : 3;
     cli_design d;
     if ((rc = cli_design_build(opt, study, &d, false))) {
         cli_design_free(&d);
@@ -276,7 +283,7 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
     json_object_set_new(o, "command", json_string("bifurcation"));
     json_object_set_new(o, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
     json_object_set_new(o, "study", json_string(d.c.name));
-    json_object_set_new(o, "param", json_string(opt_param));
+    json_object_set_new(o, "param", json_string(pname));
     json_object_set_new(o, "unit", json_string(ki->unit));
     json_object_set_new(o, "transient_periods", json_integer(transient));
     json_object_set_new(o, "points_per_value", json_integer(npoints));
@@ -358,7 +365,7 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
                     }
             }
             char head0[80];
-            snprintf(head0, sizeof head0, "%s", opt_param);
+            snprintf(head0, sizeof head0, "%s", pname);
             for (char *c = head0; *c; c++)
                 if (*c == '.')
                     *c = '_';
@@ -370,7 +377,7 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
                                "rms_accel_pinion_m_s2",
                                "contact_loss_fraction"};
             char xl[96];
-            snprintf(xl, sizeof xl, "%s [%s]", opt_param, ki->unit);
+            snprintf(xl, sizeof xl, "%s [%s]", pname, ki->unit);
             spurdyn_figure f = {.name = "bifurcation", .npanels = 2};
             f.panel[0] = (spurdyn_plot_panel){.title = "bifurcation diagram: DTE once per mesh "
                                                        "period",
@@ -416,7 +423,7 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
         } else {
             printf("spurdyn bifurcation: %s from %g to %g %s in %d steps, %d section points "
                    "each\n",
-                   opt_param, from, to, ki->unit, steps, npoints);
+                   pname, from, to, ki->unit, steps, npoints);
             for (int i = 0; i < steps; i++)
                 printf("  %12.6g  up: RMS %10.4g loss %.3f%s", values[0][i], rms[0][i], loss[0][i],
                        dirs == 3 ? "" : "\n");

@@ -6,7 +6,9 @@
 
 #include "commands.h"
 #include "common.h"
+#include "points.h"
 #include "spurdyn/output.h"
+#include "spurdyn/plan.h"
 #include "spurdyn/tolerance.h"
 #include "spurdyn/version.h"
 
@@ -33,66 +35,108 @@ static json_t *stats_json(const spurdyn_mc_stats *s)
     return o;
 }
 
+/* A draw of the Monte Carlo: point (condition, level, draw), draw fastest. */
+typedef struct tol_ctx {
+    const spurdyn_case *base;
+    const double *levels;
+    int nlev, draws;
+} tol_ctx;
+
+enum { TOL_RECORD = SPURDYN_MC_NMETRICS + 1 }; /* the metrics, then converged */
+
+static spurdyn_status tol_eval(void *ctx, long point, double *rec)
+{
+    const tol_ctx *t = ctx;
+    const long per_cond = (long)t->nlev * t->draws;
+    const int cond = (int)(point / per_cond), lev = (int)(point % per_cond / t->draws),
+              draw = (int)(point % t->draws);
+    bool conv;
+    spurdyn_status st = spurdyn_tolerance_draw(t->base, t->levels[lev] * 1e-6, cond == 1,
+                                               t->base->errors.seed + (uint64_t)draw, rec, &conv);
+    rec[SPURDYN_MC_NMETRICS] = conv;
+    return st;
+}
+
 static int run_tolerance(const cli_options *opt, spurdyn_study *study)
 {
-    double levels[MAX_LEVELS];
-    int nlev = 0, rc;
-    const char *list = opt_tol ? opt_tol : "2,5,10,20";
-    char buf[512];
-    snprintf(buf, sizeof buf, "%s", list);
-    for (char *tok = strtok(buf, ","); tok && nlev < MAX_LEVELS; tok = strtok(NULL, ",")) {
-        double v;
-        if ((rc = cli_number("--tolerances", tok, 0, 1000, &v)))
-            return rc;
-        if (nlev > 0 && !(v > levels[nlev - 1])) {
-            fprintf(stderr, "spurdyn: error: --tolerances %s: the levels must ascend\n", list);
-            return EXIT_INPUT;
-        }
-        levels[nlev++] = v;
-    }
-    double draws_d = 100, q = 0.9, target = NAN;
-    if ((opt_draws && (rc = cli_number("--draws", opt_draws, 1, 1e6, &draws_d))) ||
-        (opt_quantile && (rc = cli_number("--quantile", opt_quantile, 0.01, 0.99, &q))) ||
-        (opt_target && (rc = cli_number("--target", opt_target, 0, 1e12, &target))))
+    /* the options are the [tolerance] keys, given on the command line */
+    const cli_flag_key flags[] = {{"--tolerances", opt_tol, "tolerance.levels_um"},
+                                  {"--draws", opt_draws, "tolerance.draws"},
+                                  {"--quantile", opt_quantile, "tolerance.quantile"},
+                                  {"--target", opt_target, "tolerance.target_rms_accel"},
+                                  {"--pitted", opt_pitted ? "true" : NULL, "tolerance.pitted"},
+                                  {NULL, NULL, NULL}};
+    int rc = cli_flags_to_keys(opt, study, flags);
+    if (rc)
         return rc;
-    if (nlev == 0 || draws_d != floor(draws_d)) {
-        fprintf(stderr, "spurdyn: error: --tolerances needs at least one level and --draws a "
-                        "whole number\n");
-        return EXIT_INPUT;
+    double levels[MAX_LEVELS];
+    int nlev = 0;
+    char list[256];
+    spurdyn_study_value_text(study, "tolerance.levels_um", list, sizeof list);
+    spurdyn_diagnostic diag;
+    spurdyn_diagnostic_clear(&diag);
+    if (spurdyn_list_numbers(list, levels, MAX_LEVELS, &nlev, &diag)) {
+        spurdyn_diagnostic_set(&diag, SPURDYN_ERR_RANGE, "tolerance.levels_um", "%.200s",
+                               diag.message);
+        diag.line = spurdyn_study_key_line(study, "tolerance.levels_um");
+        return cli_fail(opt, study, SPURDYN_ERR_RANGE, &diag);
     }
-    const int draws = (int)draws_d;
+    for (int i = 0; i < nlev; i++)
+        if (!(levels[i] >= 0 && levels[i] <= 1000) || (i > 0 && !(levels[i] > levels[i - 1]))) {
+            spurdyn_diagnostic_set(&diag, SPURDYN_ERR_RANGE, "tolerance.levels_um",
+                                   "the levels '%s' must ascend, each in [0, 1000] um", list);
+            diag.line = spurdyn_study_key_line(study, "tolerance.levels_um");
+            return cli_fail(opt, study, SPURDYN_ERR_RANGE, &diag);
+        }
+    const int draws = (int)spurdyn_study_value(study, "tolerance.draws");
+    const double q = spurdyn_study_value(study, "tolerance.quantile");
+    const double target = spurdyn_study_value(study, "tolerance.target_rms_accel");
+    const bool pitted = spurdyn_study_value(study, "tolerance.pitted") > 0;
     cli_design d;
     if ((rc = cli_design_build(opt, study, &d, false))) {
         cli_design_free(&d);
         return rc;
     }
-    const int conds = opt_pitted ? 2 : 1;
-    if (d.c.errors.variation == 0.0 && !opt->quiet)
+    const int conds = pitted ? 2 : 1;
+    if (d.c.errors.variation == 0.0 && !opt->quiet && cli_mpi_rank() == 0)
         fprintf(stderr, "spurdyn: warning: errors.variation = 0: every tooth gets the same error "
                         "e, so all draws are identical (set errors.variation, e.g. 0.5)\n");
+    tol_ctx tc = {.base = &d.c, .levels = levels, .nlev = nlev, .draws = draws};
+    cli_points pts = {.what = "tolerance",
+                      .npoints = (long)conds * nlev * draws,
+                      .record_len = TOL_RECORD,
+                      .eval = tol_eval,
+                      .ctx = &tc,
+                      .threads = (int)spurdyn_study_value(study, "tolerance.threads")};
+    bool root;
+    rc = cli_points_run(opt, study, opt->out_dir, &pts, &root);
     spurdyn_mc_stats st[2][MAX_LEVELS];
-    const double m_mm = d.c.gear.module * 1e3, d_mm = 2e3 * d.g.ref_radius[0];
-    for (int c = 0; c < conds && !cli_interrupted; c++)
-        for (int i = 0; i < nlev && !cli_interrupted; i++) {
-            if (!opt->quiet)
-                fprintf(stderr, "\rspurdyn tolerance: %s level %d / %d (%g um), %d draws   ",
-                        c ? "pitted" : "healthy", i + 1, nlev, levels[i], draws);
-            spurdyn_status s = spurdyn_tolerance_mc(&d.c, levels[i] * 1e-6, c == 1, draws,
-                                                    d.c.errors.seed, q, 0, &st[c][i], NULL);
-            if (s) {
-                fprintf(stderr, "\nspurdyn: error: the Monte Carlo failed: %s\n",
-                        spurdyn_status_message(s));
-                cli_design_free(&d);
-                return EXIT_RUNTIME;
+    double *samples = malloc(sizeof(double) * (size_t)draws * SPURDYN_MC_NMETRICS);
+    for (int c = 0; c < conds && !rc && root; c++)
+        for (int i = 0; i < nlev && !rc; i++) {
+            int failed = 0, unconverged = 0;
+            for (int k = 0; samples && k < draws; k++) {
+                long pt = ((long)c * nlev + i) * draws + k;
+                const double *r = pts.records + (size_t)pt * TOL_RECORD;
+                memcpy(samples + (size_t)k * SPURDYN_MC_NMETRICS, r,
+                       sizeof(double) * SPURDYN_MC_NMETRICS);
+                failed += pts.status[pt] != SPURDYN_OK;
+                unconverged += pts.status[pt] == SPURDYN_OK && r[SPURDYN_MC_NMETRICS] == 0.0;
+            }
+            if (!samples ||
+                spurdyn_mc_stats_compute(samples, draws, failed, unconverged, q, &st[c][i])) {
+                fprintf(stderr, "spurdyn: error: the Monte Carlo statistics failed\n");
+                rc = EXIT_RUNTIME;
             }
         }
-    if (!opt->quiet)
-        fprintf(stderr, "\n");
-    if (cli_interrupted) {
-        fprintf(stderr, "spurdyn: interrupted by %s: nothing written\n", cli_signal_name());
+    free(samples);
+    free(pts.records);
+    free(pts.status);
+    if (rc || !root) {
         cli_design_free(&d);
-        return EXIT_INTERRUPTED;
+        return rc;
     }
+    const double m_mm = d.c.gear.module * 1e3, d_mm = 2e3 * d.g.ref_radius[0];
     json_t *o = json_object();
     json_object_set_new(o, "command", json_string("tolerance"));
     json_object_set_new(o, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
@@ -197,6 +241,8 @@ static int run_tolerance(const cli_options *opt, spurdyn_study *study)
                                 : cli_write_provenance(opt, study, out, files_nofig, 4));
             free(text);
             rc = cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
+            if (!rc)
+                cli_points_finish(opt->out_dir);
         }
     }
     if (!rc) {

@@ -415,3 +415,20 @@ int cli_output_finish(const cli_options *opt, spurdyn_output *out, int rc)
     fprintf(stderr, "spurdyn: error: could not write the outputs in '%s'\n", opt->out_dir);
     return rc;
 }
+
+int cli_flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map)
+{
+    (void)opt;
+    for (const cli_flag_key *m = map; m->flag; m++) {
+        if (!m->value)
+            continue;
+        spurdyn_diagnostic diag;
+        spurdyn_diagnostic_clear(&diag);
+        if (spurdyn_study_set(study, m->key, m->value, 0, &diag)) {
+            fprintf(stderr, "spurdyn: error: %s %s (the key %s): %s\n", m->flag, m->value, m->key,
+                    diag.message);
+            return EXIT_INPUT;
+        }
+    }
+    return EXIT_OK;
+}

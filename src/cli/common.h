@@ -106,6 +106,16 @@ struct spurdyn_output;
 int cli_write_provenance(const cli_options *opt, const spurdyn_study *study,
                          struct spurdyn_output *out, const char *const *files, int nfiles);
 
+/* A command-line option that stands for a study key (--draws for
+ * tolerance.draws): value NULL when the option was not given. */
+typedef struct cli_flag_key {
+    const char *flag, *value, *key;
+} cli_flag_key;
+
+/* Sets each given option's key in the study (after the study file and
+ * --set); a bad value is reported with the option's name (EXIT_INPUT). */
+int cli_flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map);
+
 /* Opens the --out staging folder; EXIT_INPUT with a message if it cannot. */
 int cli_output_begin(const cli_options *opt, struct spurdyn_output **out);
 

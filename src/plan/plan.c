@@ -50,7 +50,7 @@ static spurdyn_status plan_error(const spurdyn_study *s, spurdyn_diagnostic *dia
     va_end(ap);
     spurdyn_status r = spurdyn_diagnostic_set(diag, st, key, "%s", msg);
     if (diag)
-        diag->line = spurdyn_study_key_line(s, key);
+        diag->line = s ? spurdyn_study_key_line(s, key) : 0;
     return r;
 }
 
@@ -311,6 +311,28 @@ spurdyn_status spurdyn_plan_create(const spurdyn_study *s, spurdyn_plan **out,
     }
     *out = p;
     return SPURDYN_OK;
+}
+
+spurdyn_status spurdyn_list_numbers(const char *list, double *values, int max, int *n,
+                                    spurdyn_diagnostic *diag)
+{
+    plan_axis a = {.n = 0};
+    spurdyn_status st = parse_axis(NULL, 0, list, false, &a, diag);
+    *n = 0;
+    for (int i = 0; !st && i < a.n; i++) {
+        if (i >= max) {
+            st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "", "more than %d values", max);
+            break;
+        }
+        if (!parse_num(a.v[i], &values[i])) {
+            st =
+                spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "", "'%s' is not a number", a.v[i]);
+            break;
+        }
+        *n = i + 1;
+    }
+    free(a.v);
+    return st;
 }
 
 void spurdyn_plan_destroy(spurdyn_plan *p)

@@ -304,9 +304,9 @@ extern const char *const spurdyn_choices_direction[];
     X(BIF_PARAM, "bifurcation", "parameter", TEXT, "", 0, 0, "operation.speed_rpm", NULL,          \
       "key swept: operation.speed_rpm, operation.torque_Nm, system.backlash_um or "                \
       "system.mesh_damping_ratio")                                                                 \
-    X(BIF_FROM, "bifurcation", "from", REAL, "", -1e12, 1e12, "1000", NULL,                        \
-      "first value, in the parameter's unit")                                                      \
-    X(BIF_TO, "bifurcation", "to", REAL, "", -1e12, 1e12, "30000", NULL,                           \
+    X(BIF_FROM, "bifurcation", "from", REAL_OR_CHOICE, "", -1e12, 1e12, "none",                    \
+      spurdyn_choices_none, "first value, in the parameter's unit")                                \
+    X(BIF_TO, "bifurcation", "to", REAL_OR_CHOICE, "", -1e12, 1e12, "none", spurdyn_choices_none,  \
       "last value, in the parameter's unit")                                                       \
     X(BIF_STEPS, "bifurcation", "steps", INT, "", 2, 100000, "100", NULL,                          \
       "values from `from` to `to`")                                                                \
