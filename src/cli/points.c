@@ -26,8 +26,10 @@ int cli_mpi_init(int *argc, char ***argv)
     int provided;
     if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
         return EXIT_RUNTIME;
-    MPI_Comm_rank(MPI_COMM_WORLD, &mpi_rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &mpi_size);
+    /* PMPI_: Ipopt's sequential MUMPS (libmumps_common_seq) exports stub
+     * MPI_Comm_rank (always 0) and MPI_Finalize that can shadow OpenMPI's */
+    PMPI_Comm_rank(MPI_COMM_WORLD, &mpi_rank);
+    PMPI_Comm_size(MPI_COMM_WORLD, &mpi_size);
 #else
     (void)argc;
     (void)argv;
@@ -38,7 +40,7 @@ int cli_mpi_init(int *argc, char ***argv)
 void cli_mpi_finalize(void)
 {
 #ifdef SPURDYN_HAVE_MPI
-    MPI_Finalize();
+    PMPI_Finalize();
 #endif
 }
 
@@ -335,7 +337,8 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
         bad |= fclose(keep) != 0;
         if (bad || rc || rename(tmp, path)) {
             if (!rc)
-                fprintf(stderr, "spurdyn: error: cannot write the journal %s\n", path);
+                fprintf(stderr, "spurdyn: error: cannot write the journal %s: %s\n", path,
+                        strerror(errno));
             unlink(tmp);
             rc = rc ? rc : EXIT_RUNTIME;
             goto out;
