@@ -2,7 +2,7 @@ test_env = environment()
 test_env.set('SPURDYN', spurdyn_exe.full_path())
 
 unit_tests = ['geometry', 'mesh', 'contact', 'study', 'model', 'signal', 'nonlinear',
-  'optim', 'tolerance']
+  'optim', 'tolerance', 'plan']
 foreach t : unit_tests
   exe = executable('test_' + t, 'test_' + t + '.c',
     dependencies : [spurdyn_dep],
@@ -13,7 +13,7 @@ endforeach
 # Every public header compiles on its own.
 foreach h : ['status', 'geometry', 'mesh', 'contact', 'model', 'solver', 'simulate', 'signal',
     'nonlinear', 'optim', 'tolerance', 'study',
-    'output']
+    'output', 'plan']
   src = configure_file(output : 'header_' + h + '.c',
     configuration : {'H' : h},
     input : 'header_test.c.in')

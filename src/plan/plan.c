@@ -149,7 +149,10 @@ static spurdyn_status parse_axis(const spurdyn_study *s, int no, const char *lis
                               SPURDYN_PLAN_MAX_POINTS);
         for (long k = 0; k < (long)count; k++) {
             char v[VALUE_MAX];
-            snprintf(v, sizeof v, "%.12g", x0 + (double)k * step);
+            double x = x0 + (double)k * step;
+            if (fabs(x) < 1e-9 * fabs(step))
+                x = 0.0; /* -0.15 + 3 x 0.05 is 2.8e-17, not 0 */
+            snprintf(v, sizeof v, "%.12g", x);
             if (push_value(a, v))
                 return SPURDYN_ERR_NOMEM;
         }
@@ -210,7 +213,7 @@ spurdyn_status spurdyn_plan_create(const spurdyn_study *s, spurdyn_plan **out,
             continue;
         }
         if (!has_key || !has_list) {
-            st = plan_error(s, diag, SPURDYN_ERR_PARSE, i + 1, has_key,
+            st = plan_error(s, diag, SPURDYN_ERR_PARSE, i + 1, !has_key,
                             has_key ? "axis %d names %s but has no values"
                                     : "values are given but sweep.axis%d is none",
                             i + 1, key);
