@@ -26,6 +26,16 @@ python3 = find_program('python3')
 test('cli', bash, args : [files('test_cli.sh'), spurdyn_exe.full_path(), meson.project_source_root()],
   protocol : 'tap', suite : 'cli', depends : spurdyn_exe, timeout : 120)
 
+test('run', bash, args : [files('test_run.sh'), spurdyn_exe.full_path()],
+  protocol : 'tap', suite : 'cli', depends : spurdyn_exe, timeout : 300)
+
+# The MPI build: ranks share points and give the numbers of one process.
+if mpi_dep.found()
+  mpirun = find_program('mpirun')
+  test('mpi', bash, args : [files('test_mpi.sh'), spurdyn_exe.full_path(), mpirun.full_path()],
+    protocol : 'tap', suite : 'mpi', depends : spurdyn_exe, timeout : 300)
+endif
+
 # The fuzz corpus (and kept crash reproducers) replayed in every build.
 replay = executable('fuzz_replay', 'fuzz/fuzz_study.c', 'fuzz/replay.c',
   dependencies : [spurdyn_dep])

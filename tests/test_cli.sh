@@ -171,15 +171,13 @@ check "  names the bound" err_has "optimise.amount_min_um"
 check "optimise --out writes the report" run 0 optimise --out "$work/opt" --quiet --set optimise.global_evaluations=10 --set optimise.local_evaluations=5 --set optimise.pitted=false
 check "  results.md, designs.csv, history" bash -c "cd '$work/opt' && grep -q '| classic |' results.md && head -1 designs.csv | grep -q '^row,x1,x2,relief_amount_um' && test -s history.csv && test -s convergence.png"
 
-# every study in studies/ runs, at reduced size (the full runs write results/)
-small_opt=(--set optimise.global_evaluations=6 --set optimise.local_evaluations=4 --quiet)
+# every study in studies/ runs with `spurdyn run`, at the reduced size its
+# "; reduced:" line gives (the full runs write results/)
 for f in "$SRC"/studies/*.ini; do
-    b=$(basename "$f")
-    check "studies/$b: simulate" run 0 simulate "$f" --quiet
-    case $b in
-    optimise-*) check "studies/$b: optimise (reduced)" run 0 optimise "$f" "${small_opt[@]}" ;;
-    tolerance-*) check "studies/$b: tolerance (reduced)" run 0 tolerance "$f" --draws 2 --tolerances 5,10 --target 300 --pitted --quiet ;;
-    esac
+    b=$(basename "$f" .ini)
+    read -r -a reduced <<<"$(sed -n 's/^; reduced://p' "$f")"
+    check "studies/$b.ini: run (reduced)" run 0 run "$f" "${reduced[@]}" --out "$work/st-$b" --quiet
+    check "  wrote its manifest and no journal" bash -c "grep -q '\"command\": \"spurdyn run' '$work/st-$b/manifest.json' && test ! -e '$work/st-$b/run.journal'"
 done
 
 # tolerance Monte Carlo

@@ -15,7 +15,7 @@ cd "$(dirname "$0")/.."
 
 packages="gcc meson ninja-build pkg-config libgsl-dev libnlopt-dev coinor-libipopt-dev
 libfftw3-dev libinih-dev libjansson-dev libplplot-dev plplot-driver-cairo python3
-python3-scipy clang-format"
+python3-scipy clang-format libopenmpi-dev openmpi-bin"
 missing=""
 for p in $packages; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
@@ -39,7 +39,11 @@ fi
 meson compile -C build
 
 if [ "$mode" = run ]; then
-    ./build/src/spurdyn optimise studies/optimise-case-a.ini --out results/optimise-case-a
+    ./build/src/spurdyn run studies/optimise-case-a.ini
 else
     meson test -C build --print-errorlogs
+    # the optional MPI build (-Dmpi=enabled) and its tests: ranks share points
+    [ -f build-mpi/build.ninja ] || meson setup build-mpi -Dmpi=enabled $werror >/dev/null
+    meson compile -C build-mpi
+    meson test -C build-mpi --suite mpi --print-errorlogs
 fi

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The MPI build (-Dmpi=enabled): points shared across ranks give the same
+# numbers as one process, and journals of any number of ranks resume. TAP.
+set -u
+SPURDYN=${1:?usage: test_mpi.sh path/to/spurdyn mpirun}
+MPIRUN=${2:?usage: test_mpi.sh path/to/spurdyn mpirun}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+mpi=("$MPIRUN" --allow-run-as-root --oversubscribe -np 2)
+n=0
+failed=0
+check() {
+    local what=$1
+    shift
+    n=$((n + 1))
+    if "$@" >"$work/log" 2>&1; then
+        echo "ok $n - $what"
+    else
+        echo "not ok $n - $what"
+        sed 's/^/#   /' "$work/log" | tail -20
+        failed=$((failed + 1))
+    fi
+}
+tol=(tolerance --quiet --tolerances 5,20 --draws 6 --pitted --set errors.variation=0.5)
+check "tolerance in one process" "$SPURDYN" "${tol[@]}" --out "$work/t1"
+check "tolerance on 2 ranks: identical tolerance.csv and tolerance.json" bash -c "$(printf '%q ' "${mpi[@]}" "$SPURDYN" "${tol[@]}") --out '$work/t2' && cmp '$work/t1/tolerance.csv' '$work/t2/tolerance.csv' && cmp '$work/t1/tolerance.json' '$work/t2/tolerance.json'"
+cat >"$work/sw.ini" <<'INI'
+[study]
+name = mpi-sweep
+kind = sweep
+[relief]
+type = tip
+[signal]
+revolutions = 12
+[sweep]
+axis1 = operation.speed_rpm
+values1 = 1000:200:9000
+axis2 = relief.amount_um
+values2 = 0, 8
+spectra = true
+threads = 1
+INI
+check "a sweep in one process" "$SPURDYN" run "$work/sw.ini" --out "$work/s1" --quiet
+check "the sweep on 2 ranks: identical sweep.csv and psd.csv" bash -c "$(printf '%q ' "${mpi[@]}" "$SPURDYN") run '$work/sw.ini' --out '$work/s2' --quiet && cmp '$work/s1/sweep.csv' '$work/s2/sweep.csv' && cmp '$work/s1/psd.csv' '$work/s2/psd.csv'"
+# stop a 2-rank run part-way (SIGTERM to mpirun reaches both ranks), then
+# resume it in one process: the journals of both ranks are read
+"${mpi[@]}" "$SPURDYN" run "$work/sw.ini" --out "$work/s3" --quiet >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 3000); do
+    [ -f "$work/s3/run.journal" ] && [ "$(wc -l <"$work/s3/run.journal")" -ge 6 ] && break
+    sleep 0.01
+done
+kill -TERM "$pid"
+wait "$pid" 2>/dev/null
+check "a 2-rank run stopped part-way left journals of both ranks" bash -c "test -f '$work/s3/run.journal' && ls '$work/s3' | grep -q 'run.journal.rank1' && test ! -e '$work/s3/sweep.csv'"
+check "  resumed in one process: byte-identical" bash -c "'$SPURDYN' run '$work/sw.ini' --out '$work/s3' 2> '$work/err' >/dev/null && grep -q 'from the journal' '$work/err' && cmp '$work/s1/sweep.csv' '$work/s3/sweep.csv' && ! ls '$work/s3' | grep -q journal"
+echo "1..$n"
+[ "$failed" -eq 0 ]

@@ -1,0 +1,153 @@
+#!/usr/bin/env bash
+# spurdyn run / sweep / table / tolerance as point studies: outputs, bad
+# input, the journal (SIGKILL and SIGINT, then resume: byte-identical
+# outputs, no point computed twice) and thread independence. TAP output.
+set -u
+SPURDYN=${1:?usage: test_run.sh path/to/spurdyn}
+SPURDYN=$(cd "$(dirname "$SPURDYN")" && pwd)/$(basename "$SPURDYN")
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+n=0
+failed=0
+check() {
+    local what=$1
+    shift
+    n=$((n + 1))
+    if "$@" >/dev/null 2>&1; then
+        echo "ok $n - $what"
+    else
+        echo "not ok $n - $what"
+        failed=$((failed + 1))
+    fi
+}
+run() {
+    local want=$1
+    shift
+    "$SPURDYN" "$@" >"$work/out" 2>"$work/err"
+    local got=$?
+    [ "$got" -eq "$want" ] || { echo "# exit $got, wanted $want: $*"; sed 's/^/#   /' "$work/err"; return 1; }
+}
+err_has() { grep -qF -- "$1" "$work/err" || { echo "# stderr lacks '$1':"; sed 's/^/#   /' "$work/err"; return 1; }; }
+
+# ---- a sweep: outputs ------------------------------------------------------
+cat >"$work/sw.ini" <<'EOF'
+[study]
+name = sw
+kind = sweep
+[relief]
+type = tip
+gears = pinion
+[sweep]
+axis1 = operation.speed_rpm
+values1 = 1000:500:2000
+axis2 = relief.amount_um
+values2 = 0, 10
+plot_metrics = rms_accel, h1
+EOF
+check "run of a sweep study into results/<name> (in the working folder)" bash -c "cd '$work' && '$SPURDYN' run sw.ini --quiet"
+check "  sweep.csv: a header with units and 3 x 2 points" bash -c "head -1 '$work/results/sw/sweep.csv' | grep -q '^point,operation_speed_rpm,relief_amount_um,converged,steady_periods,rms_accel_pinion_m_s2' && test \$(wc -l < '$work/results/sw/sweep.csv') -eq 7"
+check "  curves and heat maps of the plotted metrics" bash -c "cd '$work/results/sw' && test -s sweep_rms_accel.svg && test -s sweep_h1.png && test -s heatmap_rms_accel.svg && test -s heatmap_h1.png"
+check "  sweep.md, sweep.json and the manifest" bash -c "cd '$work/results/sw' && grep -q '| operation.speed_rpm | relief.amount_um |' sweep.md && python3 -c \"import json; j = json.load(open('sweep.json')); assert j['points_total'] == 6 and j['axes'] == ['operation.speed_rpm', 'relief.amount_um']\" && grep -q 'sweep.csv' manifest.json && grep -q 'spurdyn run sw.ini' manifest.json"
+# a point equals the simulate command at its values
+check "  a point equals spurdyn simulate at its values" bash -c "
+'$SPURDYN' simulate --set relief.type=tip --set relief.gears=pinion --set operation.speed_rpm=1500 --set relief.amount_um=10 --json --quiet > '$work/one.json' &&
+python3 -c \"
+import csv, json
+rows = list(csv.DictReader(open('$work/results/sw/sweep.csv')))
+r = [x for x in rows if x['operation_speed_rpm'] == '1500' and x['relief_amount_um'] == '10'][0]
+s = json.load(open('$work/one.json'))
+assert float(r['rms_accel_pinion_m_s2']) == s['rms_bearing_accel'], (r['rms_accel_pinion_m_s2'], s['rms_bearing_accel'])
+\""
+check "the sweep command is the same as run with kind = sweep" bash -c "'$SPURDYN' sweep '$work/sw.ini' --out '$work/sw2' --quiet && cmp '$work/results/sw/sweep.csv' '$work/sw2/sweep.csv'"
+check "sweep --json has one entry per point" bash -c "'$SPURDYN' sweep '$work/sw.ini' --json --quiet | python3 -c 'import json, sys; j = json.load(sys.stdin); assert len(j[\"points\"]) == 6'"
+
+# ---- bad input ---------------------------------------------------------------
+printf '[study]\nkind = sweep\n[sweep]\naxis1 = gear.z1\nvalues1 = 20, 4\n' >"$work/bad1.ini"
+check "a sweep value out of the key's range: exit 2" run 2 run "$work/bad1.ini" --out "$work/bad1"
+check "  names file:line, the key and the range" bash -c "grep -qF 'bad1.ini:5' '$work/err' && grep -qF 'sweep.values1' '$work/err' && grep -qF 'gear.z1 = 4' '$work/err'"
+check "  and writes nothing" test ! -e "$work/bad1"
+printf '[study]\nkind = sweep\n[sweep]\naxis1 = gear.zz\nvalues1 = 1\n' >"$work/bad2.ini"
+check "an unknown axis key: exit 2 naming sweep.axis1" bash -c "'$SPURDYN' run '$work/bad2.ini' --out '$work/bad2' 2>&1 | grep -q 'sweep.axis1'; test \${PIPESTATUS[0]} -eq 2"
+check "a metric that does not exist: exit 2" run 2 sweep "$work/sw.ini" --set sweep.plot_metrics=loudness
+check "  names sweep.plot_metrics" err_has "sweep.plot_metrics"
+check "a study kind that does not exist: exit 2" run 2 run --set study.kind=dance
+
+# ---- the journal: SIGKILL, then resume ----------------------------------------
+cat >"$work/long.ini" <<'EOF'
+[study]
+name = long
+kind = sweep
+[relief]
+type = tip
+[signal]
+revolutions = 12
+[sweep]
+axis1 = operation.speed_rpm
+values1 = 1000:200:9000
+axis2 = relief.amount_um
+values2 = 0, 8
+spectra = true
+threads = 2
+EOF
+check "an uninterrupted sweep of 82 points" run 0 run "$work/long.ini" --out "$work/full" --quiet
+"$SPURDYN" run "$work/long.ini" --out "$work/part" --quiet >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 3000); do
+    [ -f "$work/part/run.journal" ] && [ "$(wc -l <"$work/part/run.journal")" -ge 11 ] && break
+    sleep 0.01
+done
+kill -KILL "$pid"
+wait "$pid" 2>/dev/null
+killed=$?
+journaled=$(($(wc -l <"$work/part/run.journal") - 1))
+# a copy whose last line is cut short, as by a kill while writing it
+cp -r "$work/part" "$work/cut"
+head -c -40 "$work/part/run.journal" >"$work/cut/run.journal"
+check "SIGKILL mid-way (exit 137) with $journaled points in the journal" test "$killed" -eq 137 -a "$journaled" -ge 10 -a "$journaled" -lt 82
+check "  no outputs yet" test ! -e "$work/part/sweep.csv"
+check "the same command resumes" run 0 run "$work/long.ini" --out "$work/part"
+check "  and computes only the points not in the journal" bash -c "grep -q 'resuming: $journaled of 82 points are in the journal' '$work/err' && grep -q '82 points, $journaled from the journal, $((82 - journaled)) computed' '$work/err'"
+check "  sweep.csv is byte-identical to the uninterrupted run's" cmp "$work/full/sweep.csv" "$work/part/sweep.csv"
+check "  so are psd.csv, sweep.json and the manifest" bash -c "cmp '$work/full/psd.csv' '$work/part/psd.csv' && cmp '$work/full/sweep.json' '$work/part/sweep.json'"
+check "  and the journal is gone" test ! -e "$work/part/run.journal"
+check "a journal whose last line was cut: that point is recomputed, the rest kept" run 0 run "$work/long.ini" --out "$work/cut"
+check "  resumed from $((journaled - 1)) points, byte-identical" bash -c "grep -q 'resuming: $((journaled - 1)) of 82' '$work/err' && cmp '$work/full/sweep.csv' '$work/cut/sweep.csv'"
+
+# SIGINT: stops cleanly, says so, the journal keeps the finished points
+"$SPURDYN" run "$work/long.ini" --out "$work/int" --quiet >/dev/null 2>"$work/interr" &
+pid=$!
+for _ in $(seq 1 3000); do
+    [ -f "$work/int/run.journal" ] && [ "$(wc -l <"$work/int/run.journal")" -ge 6 ] && break
+    sleep 0.01
+done
+kill -INT "$pid"
+wait "$pid"
+check "SIGINT during a sweep: exit 130 and a message saying how to resume" bash -c "test $? -eq 130 && grep -q 'interrupted by SIGINT' '$work/interr' && grep -q 'resumes from there' '$work/interr'"
+check "  resumed: byte-identical" bash -c "'$SPURDYN' run '$work/long.ini' --out '$work/int' --quiet && cmp '$work/full/sweep.csv' '$work/int/sweep.csv'"
+
+# a journal of another study is refused
+mkdir -p "$work/other"
+printf 'spurdyn-journal 1 sweep points=82 record=1 study=0000000000000000\n' >"$work/other/run.journal"
+check "a journal of another study: exit 2" run 2 run "$work/long.ini" --out "$work/other"
+check "  says so" err_has "journal of another study"
+
+# ---- thread independence -------------------------------------------------------
+check "tolerance on 1 thread" run 0 tolerance --quiet --tolerances 5,20 --draws 6 --set errors.variation=0.5 --set tolerance.threads=1 --out "$work/t1"
+check "tolerance on 2 threads: identical tolerance.csv and tolerance.json" bash -c "'$SPURDYN' tolerance --quiet --tolerances 5,20 --draws 6 --set errors.variation=0.5 --set tolerance.threads=2 --out '$work/t2' && cmp '$work/t1/tolerance.csv' '$work/t2/tolerance.csv' && cmp '$work/t1/tolerance.json' '$work/t2/tolerance.json'"
+check "a sweep on 1 and 2 threads: identical" bash -c "'$SPURDYN' sweep '$work/sw.ini' --set sweep.threads=1 --out '$work/th1' --quiet && '$SPURDYN' sweep '$work/sw.ini' --set sweep.threads=2 --out '$work/th2' --quiet && cmp '$work/th1/sweep.csv' '$work/th2/sweep.csv'"
+
+# ---- a Latin hypercube, spectra and traces ----------------------------------------
+check "a Latin hypercube of 5 points with traces" run 0 sweep --quiet --set sweep.design=lhs --set sweep.samples=5 --set sweep.axis1=relief.amount_um --set sweep.values1=0:20 --set relief.type=tip --set sweep.traces=true --out "$work/lhs"
+check "  5 rows, traces.csv of 5 x 513 samples, a scatter" bash -c "test \$(wc -l < '$work/lhs/sweep.csv') -eq 6 && test \$(wc -l < '$work/lhs/traces.csv') -eq \$((5 * 513 + 1)) && test -s '$work/lhs/sweep_rms_accel.png' && test -s '$work/lhs/traces.png'"
+
+# ---- a design table ---------------------------------------------------------------
+check "a design table of 2 torques" run 0 table --quiet --set sweep.axis1=operation.torque_Nm --set sweep.values1=60,120 --set optimise.global_evaluations=8 --set optimise.local_evaluations=6 --set optimise.pitted=false --out "$work/tab"
+check "  table.md with the optimum beside the baseline and the classic rule" bash -c "grep -q '| operation.torque_Nm | best relief | x1 | amount \[um\] | length \[mm\] | objective | baseline | classic |' '$work/tab/table.md' && test \$(grep -c '^| 60 \|^| 120 ' '$work/tab/table.md') -eq 2"
+check "  the optimum is no worse than the classic rule it starts from" python3 -c "
+import json; j = json.load(open('$work/tab/table.json'))
+for p in j['points']:
+    assert p['healthy']['objective'] <= p['classic']['objective'] + 1e-9, p
+    assert p['baseline']['design']['relief.amount_um'] == 0"
+
+echo "1..$n"
+[ "$failed" -eq 0 ]
