@@ -379,6 +379,11 @@ static const char *type_name(double t)
     return t >= 0 && t <= 3 ? n[(int)t] : "?";
 }
 
+static const char *shape_name(double s)
+{
+    return s == SPURDYN_RELIEF_PARABOLIC ? "parabolic" : "linear";
+}
+
 static char *table_text(const spurdyn_plan *p, const cli_points *pts, bool pitted, bool markdown,
                         const char *name, const char *unit)
 {
@@ -434,7 +439,7 @@ static char *table_text(const spurdyn_plan *p, const cli_points *pts, bool pitte
                 continue;
             }
             fprintf(f, " %s %s | %.3f | %.2f | %.3f | %.4g | %.4g | %.4g |",
-                    type_name(h[SPURDYN_TF_TYPE]), h[SPURDYN_TF_SHAPE] ? "parabolic" : "linear",
+                    type_name(h[SPURDYN_TF_TYPE]), shape_name(h[SPURDYN_TF_SHAPE]),
                     h[SPURDYN_TF_X1], h[SPURDYN_TF_AMOUNT_UM], h[SPURDYN_TF_LENGTH_MM],
                     h[SPURDYN_TF_OBJECTIVE], b[SPURDYN_TF_OBJECTIVE], c[SPURDYN_TF_OBJECTIVE]);
             if (pitted)
@@ -547,7 +552,7 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
                 json_object_set_new(d, "gear.x2", jnum(q[SPURDYN_TF_X2]));
                 json_object_set_new(d, "relief.type", json_string(type_name(q[SPURDYN_TF_TYPE])));
                 json_object_set_new(d, "relief.shape",
-                                    json_string(q[SPURDYN_TF_SHAPE] ? "parabolic" : "linear"));
+                                    json_string(shape_name(q[SPURDYN_TF_SHAPE])));
                 json_object_set_new(d, "relief.amount_um", jnum(q[SPURDYN_TF_AMOUNT_UM]));
                 json_object_set_new(d, "relief.length_mm", jnum(q[SPURDYN_TF_LENGTH_MM]));
                 json_object_set_new(o, "design", d);
