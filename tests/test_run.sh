@@ -61,6 +61,13 @@ assert float(r['rms_accel_pinion_m_s2']) == s['rms_bearing_accel'], (r['rms_acce
 check "the sweep command is the same as run with kind = sweep" bash -c "'$SPURDYN' sweep '$work/sw.ini' --out '$work/sw2' --quiet && cmp '$work/results/sw/sweep.csv' '$work/sw2/sweep.csv'"
 check "sweep --json has one entry per point" bash -c "'$SPURDYN' sweep '$work/sw.ini' --json --quiet | python3 -c 'import json, sys; j = json.load(sys.stdin); assert len(j[\"points\"]) == 6'"
 
+# a property: on both gears a tip and a root relief of one length act on the
+# same stretches of the line of action, so every metric must agree
+check "tip and root relief on both gears: the same response" bash -c "'$SPURDYN' sweep --quiet --set sweep.axis1=relief.type --set sweep.values1=tip,root --set relief.amount_um=10 --set relief.gears=both --json | python3 -c \"
+import json, sys; a, b = json.load(sys.stdin)['points']
+assert all(a[k] == b[k] for k in a if k != 'values') and a['rms_accel_pinion_m_s2'] < 200
+\""
+
 # ---- bad input ---------------------------------------------------------------
 printf '[study]\nkind = sweep\n[sweep]\naxis1 = gear.z1\nvalues1 = 20, 4\n' >"$work/bad1.ini"
 check "a sweep value out of the key's range: exit 2" run 2 run "$work/bad1.ini" --out "$work/bad1"
