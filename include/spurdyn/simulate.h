@@ -29,7 +29,27 @@ typedef struct spurdyn_sim_settings {
     bool energy;            /* integrate the energy balance over the window; false */
     int window_revolutions; /* the window (and record) covers at least this many pinion
                                revolutions; 1..10000; 1 */
+    /* Hybrid shooting (fixed-step RK4 only): after shooting_transient steady
+     * periods of transient, Newton on x(kT) = x(0) with a finite-difference
+     * monodromy; accepted only if every non-neutral Floquet multiplier is
+     * inside the unit circle, two check periods pass the steady test and the
+     * transient was approaching the orbit; otherwise the transient goes on.
+     * k = 1, or the period-k (k <= 4) the transient shows. false by default. */
+    bool shooting;
+    int shooting_transient; /* 1..100000; 10 */
+    /* Measure over one steady period instead of whole revolutions when no
+     * record is asked for: exact for a periodic response (one mesh period
+     * without per-tooth effects, else the revolution / hunting period, which
+     * is the window anyway). false by default. */
+    bool one_period_window;
 } spurdyn_sim_settings;
+
+/* What the shooting did (spurdyn_sim_result.shooting). */
+typedef enum spurdyn_shooting_outcome {
+    SPURDYN_SHOOTING_OFF = 0,      /* not asked for, or the transient settled first */
+    SPURDYN_SHOOTING_ACCEPTED = 1, /* the window starts on the shot orbit */
+    SPURDYN_SHOOTING_FELL_BACK = 2 /* rejected (reason in shooting_reason): transient used */
+} spurdyn_shooting_outcome;
 
 void spurdyn_sim_settings_defaults(spurdyn_sim_settings *s);
 spurdyn_status spurdyn_sim_settings_validate(const spurdyn_sim_settings *s,
@@ -56,6 +76,12 @@ typedef struct spurdyn_sim_result {
     long rhs_evaluations;
     long event_splits;
     char reason[200]; /* why a run failed or did not converge */
+    spurdyn_shooting_outcome shooting;
+    int shooting_period;       /* k of the shot period-k orbit (steady period = k periods) */
+    int newton_iterations;     /* of the last shooting attempt */
+    double floquet_max;        /* largest |multiplier| but the neutral rigid-body ones */
+    double linear_mismatch;    /* the transient's last period against the linearised orbit */
+    char shooting_reason[160]; /* why the shooting fell back */
 } spurdyn_sim_result;
 
 /* Optional time series of the window's first window_revolutions pinion

@@ -40,6 +40,17 @@ json_t *cli_sim_json(const cli_design *d, const spurdyn_sim_result *r)
     json_object_set_new(ss, "window_s", json_real(r->window));
     if (!r->converged)
         json_object_set_new(ss, "reason", json_string(r->reason));
+    if (d->c.sim.shooting) {
+        static const char *outcome[] = {"not needed", "accepted", "fell back"};
+        json_t *sh = json_object();
+        json_object_set_new(sh, "outcome", json_string(outcome[r->shooting]));
+        json_object_set_new(sh, "period", json_integer(r->shooting_period));
+        json_object_set_new(sh, "newton_iterations", json_integer(r->newton_iterations));
+        json_object_set_new(sh, "floquet_max", json_real(r->floquet_max));
+        if (r->shooting == SPURDYN_SHOOTING_FELL_BACK)
+            json_object_set_new(sh, "reason", json_string(r->shooting_reason));
+        json_object_set_new(ss, "shooting", sh);
+    }
     json_object_set_new(o, "steady_state", ss);
     json_t *sv = json_object();
     json_object_set_new(

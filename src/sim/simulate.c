@@ -1,6 +1,8 @@
 /* Transient to steady state, then one measured window. */
 #include "spurdyn/simulate.h"
 
+#include <gsl/gsl_eigen.h>
+#include <gsl/gsl_linalg.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +18,8 @@ void spurdyn_sim_settings_defaults(spurdyn_sim_settings *s)
     s->max_mesh_periods = 20000;
     s->nharmonics = 5;
     s->window_revolutions = 1;
+    s->shooting = false;
+    s->shooting_transient = 10;
 }
 
 spurdyn_status spurdyn_sim_settings_validate(const spurdyn_sim_settings *s,
@@ -41,6 +45,13 @@ spurdyn_status spurdyn_sim_settings_validate(const spurdyn_sim_settings *s,
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "signal.revolutions",
                                       "window revolutions %d is outside [1, 10000]",
                                       s->window_revolutions);
+    if (s->shooting_transient < 1 || s->shooting_transient > 100000)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "solver.shooting_transient",
+                                      "shooting transient %d is outside [1, 100000]",
+                                      s->shooting_transient);
+    if (s->shooting && s->solver.method != SPURDYN_SOLVER_RK4)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNSUPPORTED, "solver.shooting",
+                                      "shooting needs the fixed-step rk4 method");
     if (s->nharmonics < 1 || s->nharmonics > SPURDYN_MAX_HARMONICS)
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "solver.harmonics",
                                       "harmonics %d is outside [1, %d]", s->nharmonics,
@@ -89,21 +100,26 @@ static int observe(double t, const double *y, void *ctx)
 /* Largest change of the state between two period boundaries, each
  * coordinate over its scale: the static mesh deflection mapped to that
  * coordinate (through r_b for rotations), times w_m for velocities. */
-static double state_change(const spurdyn_model_info *info, const double *a, const double *b)
+static void state_scale(const spurdyn_model_info *info, double *scale)
 {
     const double ds = info->static_force / info->mean_stiffness;
     const double wm = 2.0 * M_PI / info->mesh_period;
-    const double scale[6] = {ds / info->base_radius[0],
-                             ds / info->base_radius[0],
-                             ds / info->base_radius[1],
-                             ds / info->base_radius[1],
-                             ds,
-                             ds};
-    double worst = 0.0;
-    for (int i = 0; i < SPURDYN_STATE_DIM; i++) {
-        double sc = i < 6 ? scale[i] : wm * scale[i - 6];
-        worst = fmax(worst, fabs(a[i] - b[i]) / sc);
-    }
+    const double pos[6] = {ds / info->base_radius[0],
+                           ds / info->base_radius[0],
+                           ds / info->base_radius[1],
+                           ds / info->base_radius[1],
+                           ds,
+                           ds};
+    for (int i = 0; i < SPURDYN_STATE_DIM; i++)
+        scale[i] = i < 6 ? pos[i] : wm * pos[i - 6];
+}
+
+static double state_change(const spurdyn_model_info *info, const double *a, const double *b)
+{
+    double scale[SPURDYN_STATE_DIM], worst = 0.0;
+    state_scale(info, scale);
+    for (int i = 0; i < SPURDYN_STATE_DIM; i++)
+        worst = fmax(worst, fabs(a[i] - b[i]) / scale[i]);
     return worst;
 }
 
@@ -142,6 +158,260 @@ static void add_stats(const spurdyn_integrator *it, spurdyn_sim_result *res)
     res->event_splits += stats.event_splits;
 }
 
+enum { MAXDIM = SPURDYN_STATE_DIM + 3 + 2 * SPURDYN_MAX_HARMONICS + 5, NHIST = 9 };
+
+/* ---- hybrid shooting ------------------------------------------------------ */
+
+typedef struct shoot_ctx {
+    spurdyn_integrator *it;
+    spurdyn_ode_system *sys;
+    const spurdyn_model_run *run;
+    const spurdyn_model_info *info;
+    double t0, P; /* start (a period boundary) and steady period */
+    long steps;   /* RK4 steps per period */
+    double tol;   /* the steady-state tolerance */
+} shoot_ctx;
+
+/* x(t0) -> x(t0 + k P) on the transient's grid. */
+static spurdyn_status flow(const shoot_ctx *c, int k, const double *x, double *out)
+{
+    double y[MAXDIM] = {0};
+    memcpy(y, x, sizeof(double) * SPURDYN_STATE_DIM);
+    for (int j = 0; j < k; j++) {
+        for (size_t i = SPURDYN_STATE_DIM; i < c->run->dim; i++)
+            y[i] = 0.0;
+        spurdyn_status st = spurdyn_integrator_advance(
+            c->it, c->sys, c->t0 + j * c->P, c->t0 + (j + 1) * c->P, c->steps, y, NULL, NULL);
+        if (st)
+            return st;
+    }
+    for (int i = 0; i < SPURDYN_STATE_DIM; i++)
+        if (!isfinite(y[i]))
+            return SPURDYN_ERR_NUMERIC;
+    memcpy(out, y, sizeof(double) * SPURDYN_STATE_DIM);
+    return SPURDYN_OK;
+}
+
+static double scaled_dist(const double *sc, const double *a, const double *b)
+{
+    double d = 0.0;
+    for (int i = 0; i < SPURDYN_STATE_DIM; i++)
+        d = fmax(d, fabs(a[i] - b[i]) / sc[i]);
+    return d;
+}
+
+#define FALL_BACK(...)                                                                             \
+    do {                                                                                           \
+        snprintf(res->shooting_reason, sizeof res->shooting_reason, __VA_ARGS__);                  \
+        goto out;                                                                                  \
+    } while (0)
+
+/* Newton on x(kP) = x(0) from the transient state hist[0] (hist[j]: j
+ * periods earlier). On success x holds a point of the orbit at
+ * t0 + 2 k P (after the check periods) and the return is true. */
+static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhist, double *x,
+                  int *k_out, spurdyn_sim_result *res)
+{
+    enum { D = SPURDYN_STATE_DIM };
+    double sc[D];
+    state_scale(c->info, sc);
+    /* the period the transient shows: the smallest k whose k-period change is
+     * far below the one-period change (1 for a period-1 response) */
+    int k = 1;
+    const double ch1 = nhist > 1 ? scaled_dist(sc, hist[0], hist[1]) : 0.0;
+    for (int kk = 2; kk <= 4 && 2 * kk < nhist; kk++)
+        if (scaled_dist(sc, hist[0], hist[kk]) < 1e-2 * ch1) {
+            k = kk;
+            break;
+        }
+    *k_out = k;
+    res->shooting_period = k;
+    /* The rigid-body rotation: phi_D = phi_1 = 1, phi_2 = phi_L = r_b1 / r_b2
+     * (no mesh or shaft deflection). Its angle a is neutral (M a = a) and its
+     * speed b nearly so (M b = b + drift along a): Q (orthogonal) has a as
+     * column 0 and b in the span of columns 0..1, in scaled coordinates. */
+    enum { DR = D - 2 };
+    gsl_matrix *A = gsl_matrix_calloc(D, 2), *Q = gsl_matrix_alloc(D, D),
+               *R = gsl_matrix_alloc(D, 2), *M = gsl_matrix_alloc(D, D),
+               *J = gsl_matrix_alloc(D, D - 1), *V = gsl_matrix_alloc(D - 1, D - 1),
+               *C = gsl_matrix_alloc(DR, DR), *Mlin = gsl_matrix_alloc(D, D);
+    gsl_vector *S = gsl_vector_alloc(D - 1), *work = gsl_vector_alloc(D - 1),
+               *tau = gsl_vector_alloc(2);
+    gsl_eigen_nonsymm_workspace *ew = gsl_eigen_nonsymm_alloc(DR);
+    gsl_vector_complex *mu = gsl_vector_complex_alloc(DR);
+    bool accepted = false;
+    if (!A || !Q || !R || !M || !J || !V || !C || !Mlin || !S || !work || !tau || !ew || !mu)
+        FALL_BACK("out of memory");
+    {
+        const double ratio = c->info->base_radius[0] / c->info->base_radius[1];
+        const double rig[4] = {1.0, 1.0, ratio, ratio};
+        for (int i = 0; i < 4; i++) {
+            gsl_matrix_set(A, (size_t)i, 0, rig[i] / sc[i]);
+            gsl_matrix_set(A, (size_t)(6 + i), 1, rig[i] / sc[6 + i]);
+        }
+        gsl_linalg_QR_decomp(A, tau);
+        gsl_linalg_QR_unpack(A, tau, Q, R);
+    }
+    double z[D], F0[D], Fj[D], r[D], F_first[D], resid = INFINITY;
+    memcpy(z, hist[0], sizeof z);
+    const double h = 1e-6, newton_tol = fmax(1e-3 * c->tol, 1e-12);
+    /* Newton with a chord update: the monodromy is recomputed only when the
+     * residual falls by less than 10x in an iteration (each monodromy costs
+     * D period maps, a chord iteration one) */
+    int iter, jacobians = 0;
+    double prev_resid = INFINITY;
+    bool have_svd = false;
+    for (iter = 0; iter < 16; iter++) {
+        if (flow(c, k, z, F0))
+            FALL_BACK("the period map failed at Newton iteration %d", iter);
+        if (iter == 0)
+            memcpy(F_first, F0, sizeof F_first); /* one more transient period */
+        resid = 0.0;
+        for (int i = 0; i < D; i++) {
+            r[i] = (F0[i] - z[i]) / sc[i];
+            resid = fmax(resid, fabs(r[i]));
+        }
+        if (resid < newton_tol)
+            break;
+        if (!have_svd || resid > 0.1 * prev_resid) {
+            if (jacobians == 4) {
+                /* stalled (a non-smooth map): an orbit within a tenth of the
+                 * steady tolerance may still pass the checks below */
+                if (resid < 0.1 * c->tol)
+                    break;
+                FALL_BACK("Newton stalled after %d monodromies (residual %.3g)", jacobians, resid);
+            }
+            /* the monodromy by forward differences, in scaled coordinates */
+            for (int j = 0; j < D; j++) {
+                double zp[D];
+                memcpy(zp, z, sizeof zp);
+                zp[j] += h * sc[j];
+                if (flow(c, k, zp, Fj))
+                    FALL_BACK("the period map failed in the monodromy (iteration %d)", iter);
+                for (int i = 0; i < D; i++)
+                    gsl_matrix_set(M, (size_t)i, (size_t)j, (Fj[i] - F0[i]) / sc[i] / h);
+            }
+            /* J = (M - I) Q[:, 1:]: corrections orthogonal to the neutral
+             * rigid angle, which the period map cannot fix */
+            for (int i = 0; i < D; i++)
+                for (int q = 1; q < D; q++) {
+                    double v = -gsl_matrix_get(Q, (size_t)i, (size_t)q);
+                    for (int j = 0; j < D; j++)
+                        v += gsl_matrix_get(M, (size_t)i, (size_t)j) *
+                             gsl_matrix_get(Q, (size_t)j, (size_t)q);
+                    gsl_matrix_set(J, (size_t)i, (size_t)(q - 1), v);
+                }
+            gsl_linalg_SV_decomp(J, V, S, work); /* J now holds U */
+            have_svd = true;
+            jacobians++;
+        }
+        prev_resid = resid;
+        /* the least-squares step u of J u = -r, then z += Q[:, 1:] u */
+        const double smax = gsl_vector_get(S, 0);
+        double u[D - 1] = {0};
+        for (int q = 0; q < D - 1; q++) {
+            double sq = gsl_vector_get(S, (size_t)q);
+            if (!(sq > 1e-12 * smax))
+                continue;
+            double ur = 0.0;
+            for (int i = 0; i < D; i++)
+                ur += gsl_matrix_get(J, (size_t)i, (size_t)q) * r[i];
+            for (int i = 0; i < D - 1; i++)
+                u[i] -= gsl_matrix_get(V, (size_t)i, (size_t)q) * ur / sq;
+        }
+        for (int i = 0; i < D; i++) {
+            double step = 0.0;
+            for (int q = 1; q < D; q++)
+                step += gsl_matrix_get(Q, (size_t)i, (size_t)q) * u[q - 1];
+            z[i] += step * sc[i];
+        }
+    }
+    res->newton_iterations = iter;
+    if (k > 1 && (resid < newton_tol || resid < 0.1 * c->tol)) {
+        /* a period-1 orbit is also k-periodic: say period 1 if it is */
+        double once[D];
+        if (!flow(c, 1, z, once) && scaled_dist(sc, once, z) < c->tol) {
+            k = 1;
+            *k_out = 1;
+            res->shooting_period = 1;
+        }
+    }
+    if (!(resid < newton_tol) && !(jacobians == 4 && resid < 0.1 * c->tol))
+        FALL_BACK("Newton did not converge in 16 iterations (residual %.3g)", resid);
+    if (!have_svd)
+        FALL_BACK("the transient state was already periodic");
+    /* Floquet multipliers of the last monodromy on the quotient by the rigid
+     * rotation (its angle and speed span an invariant subspace, multipliers
+     * 1): C = Q[:, 2:]^T M Q[:, 2:]; every one must be inside the unit circle */
+    gsl_matrix_memcpy(Mlin, M);
+    for (int p = 0; p < DR; p++)
+        for (int q = 0; q < DR; q++) {
+            double v = 0.0;
+            for (int i = 0; i < D; i++)
+                for (int j = 0; j < D; j++)
+                    v += gsl_matrix_get(Q, (size_t)i, (size_t)(p + 2)) *
+                         gsl_matrix_get(M, (size_t)i, (size_t)j) *
+                         gsl_matrix_get(Q, (size_t)j, (size_t)(q + 2));
+            gsl_matrix_set(C, (size_t)p, (size_t)q, v);
+        }
+    if (gsl_eigen_nonsymm(C, mu, ew))
+        FALL_BACK("the Floquet multipliers could not be computed");
+    double worst = 0.0;
+    for (int i = 0; i < DR; i++) {
+        gsl_complex e = gsl_vector_complex_get(mu, (size_t)i);
+        worst = fmax(worst, hypot(GSL_REAL(e), GSL_IMAG(e)));
+    }
+    res->floquet_max = worst;
+    if (!(worst < 1.0 - 1e-9))
+        FALL_BACK("the period-%d orbit is unstable (Floquet multiplier %.6g)", k, worst);
+    /* the run-up's orbit, not a coexisting one: the transient state must lie
+     * where the orbit's linearisation holds, i.e. one period of the transient
+     * (F_first) moved its deviation from the orbit as the monodromy predicts;
+     * the orbit being stable, the run-up then converges to it */
+    {
+        double e0[D], pred = 0.0, size = 0.0;
+        for (int i = 0; i < D; i++)
+            e0[i] = (hist[0][i] - z[i]) / sc[i];
+        for (int i = 0; i < D; i++) {
+            double me = 0.0;
+            for (int j = 0; j < D; j++)
+                me += gsl_matrix_get(Mlin, (size_t)i, (size_t)j) * e0[j];
+            pred = fmax(pred, fabs((F_first[i] - z[i]) / sc[i] - me));
+            size = fmax(size, fabs(e0[i]));
+        }
+        res->linear_mismatch = size > 0.0 ? pred / size : 0.0;
+        if (!(pred <= 0.2 * size))
+            FALL_BACK("the transient is outside the orbit's linear range (mismatch %.3g): it "
+                      "may be heading for another orbit",
+                      pred / size);
+    }
+    /* two check periods pass the transient's steady test */
+    double a[D], b[D];
+    if (flow(c, k, z, a) || scaled_dist(sc, a, z) >= c->tol)
+        FALL_BACK("the first check period failed");
+    shoot_ctx c2 = *c;
+    c2.t0 += k * c->P;
+    if (flow(&c2, k, a, b) || scaled_dist(sc, b, a) >= c->tol)
+        FALL_BACK("the second check period failed");
+    memcpy(x, b, sizeof b);
+    accepted = true;
+out:
+    gsl_matrix_free(A);
+    gsl_matrix_free(Q);
+    gsl_matrix_free(R);
+    gsl_matrix_free(C);
+    gsl_vector_free(tau);
+    gsl_matrix_free(Mlin);
+    gsl_matrix_free(J);
+    gsl_matrix_free(M);
+    gsl_matrix_free(V);
+    gsl_vector_free(S);
+    gsl_vector_free(work);
+    gsl_eigen_nonsymm_free(ew);
+    gsl_vector_complex_free(mu);
+    return accepted;
+}
+
 spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settings *s,
                                 const double *y0, spurdyn_sim_result *res,
                                 spurdyn_sim_record *record, double *y_end)
@@ -161,7 +431,6 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
     res->period_meshes = pm;
     res->mesh_frequency_hz = info.mesh_frequency_hz;
 
-    enum { MAXDIM = SPURDYN_STATE_DIM + 3 + 2 * SPURDYN_MAX_HARMONICS + 5 };
     double y[MAXDIM] = {0};
     if (y0)
         memcpy(y, y0, sizeof(double) * SPURDYN_STATE_DIM);
@@ -189,6 +458,9 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
         max_periods = s->min_periods;
     double prev[SPURDYN_STATE_DIM] = {0}, prev_rms = 0.0;
     double t = 0.0;
+    double hist[NHIST][SPURDYN_STATE_DIM]; /* period-boundary states, newest first */
+    int nhist = 0, k_steady = 1, extra = 0;
+    long next_shot = s->shooting_transient;
     int n;
     for (n = 1; n <= max_periods; n++) {
         for (size_t i = SPURDYN_STATE_DIM; i < run.dim; i++)
@@ -207,11 +479,53 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
                 res->converged = true;
                 break;
             }
+            /* a period-k response (k = 2..4): the state repeats after k periods
+             * and so do its one-period changes (a transient decaying with a
+             * multiplier near -1 also nearly repeats after 2 periods, but its
+             * one-period changes shrink) */
+            const double ch1 = state_change(&info, y, hist[0]);
+            for (int k = 2; k <= 4 && k < nhist && n >= s->min_periods + k; k++)
+                if (state_change(&info, y, hist[k - 1]) < s->steady_tol &&
+                    fabs(ch1 - state_change(&info, hist[k - 1], hist[k])) < s->steady_tol) {
+                    res->converged = true;
+                    k_steady = k;
+                    break;
+                }
+            if (res->converged)
+                break;
         }
         memcpy(prev, y, sizeof prev);
         prev_rms = rms;
+        memmove(hist[1], hist[0], sizeof hist[0] * (NHIST - 1));
+        memcpy(hist[0], y, sizeof hist[0]);
+        nhist += nhist < NHIST;
+        /* shooting after shooting_transient periods, and again after 4, 16,
+         * 64 ... times as many if it fell back (the transient may show a
+         * period-k response only later) */
+        if (s->shooting && n == next_shot) {
+            next_shot *= 4;
+            shoot_ctx sc = {.it = it,
+                            .sys = &sys,
+                            .run = &run,
+                            .info = &info,
+                            .t0 = t,
+                            .P = P,
+                            .steps = (long)s->steps_per_mesh * pm,
+                            .tol = s->steady_tol};
+            double x[SPURDYN_STATE_DIM];
+            if (shoot(&sc, hist, nhist, x, &k_steady, res)) {
+                res->shooting = SPURDYN_SHOOTING_ACCEPTED;
+                memcpy(y, x, sizeof x);
+                extra = 2 * k_steady; /* the check periods */
+                t += extra * P;
+                res->converged = true;
+                break;
+            }
+            res->shooting = SPURDYN_SHOOTING_FELL_BACK;
+            k_steady = 1;
+        }
     }
-    res->periods = n > max_periods ? (int)max_periods : n;
+    res->periods = n > max_periods ? (int)max_periods : n + extra;
     if (!res->converged)
         snprintf(res->reason, sizeof res->reason,
                  "no steady state within %ld mesh periods: the last period-to-period change "
@@ -223,9 +537,11 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
 
     /* The measured window: whole steady periods covering a pinion revolution. */
     const int z1 = (int)lround(info.revolution_period / info.mesh_period);
-    int win_meshes = pm;
-    while (win_meshes < z1 * s->window_revolutions)
-        win_meshes += pm;
+    const int steady_meshes = k_steady * pm; /* a period-k orbit repeats every k periods */
+    res->period_meshes = steady_meshes;
+    int win_meshes = steady_meshes;
+    while (win_meshes < z1 * s->window_revolutions && !(s->one_period_window && !record))
+        win_meshes += steady_meshes;
     const double L = win_meshes * info.mesh_period;
     double harm[SPURDYN_MAX_HARMONICS];
     for (int k = 0; k < s->nharmonics; k++)

@@ -28,6 +28,7 @@ extern const char *const spurdyn_choices_none[];
 extern const char *const spurdyn_choices_kind[];
 extern const char *const spurdyn_choices_design[];
 extern const char *const spurdyn_choices_direction[];
+extern const char *const spurdyn_choices_window[];
 
 #define SPURDYN_KEYS(X)                                                                            \
     X(STUDY_NAME, "study", "name", TEXT, "", 0, 0, "case-a", NULL,                                 \
@@ -163,6 +164,14 @@ extern const char *const spurdyn_choices_direction[];
       "absolute tolerance of the adaptive method")                                                 \
     X(SOLVER_HARM, "solver", "harmonics", INT, "", 1, 16, "5", NULL,                               \
       "mesh harmonics of the pinion bearing acceleration reported")                                \
+    X(SOLVER_SHOOT, "solver", "shooting", BOOL, "", 0, 0, "false", NULL,                           \
+      "hybrid shooting: Newton on the period map after shooting_transient periods (rk4), "         \
+      "Floquet-checked, else the transient goes on")                                               \
+    X(SOLVER_SHOOT_T, "solver", "shooting_transient", INT, "", 1, 100000, "10", NULL,              \
+      "steady periods of transient before the shooting")                                           \
+    X(SOLVER_WINDOW, "solver", "window", CHOICE, "", 0, 0, "revolution", spurdyn_choices_window,   \
+      "measure over whole pinion revolutions, or over one steady period when no time series is "   \
+      "kept (exact for a periodic response)")                                                      \
     X(SIG_REVS, "signal", "revolutions", INT, "", 1, 1000, "8", NULL,                              \
       "pinion revolutions recorded for spectra and indicators (spectrum command)")                 \
     X(SIG_SEGMENT, "signal", "segment", INT, "", 64, 1048576, "2048", NULL,                        \

@@ -708,6 +708,9 @@ spurdyn_status spurdyn_study_resolve(const spurdyn_study *s, spurdyn_case *out,
     sim->steady_tol = NUM(SOLVER_TOL);
     sim->min_periods = (int)NUM(SOLVER_MIN);
     sim->max_mesh_periods = (long)NUM(SOLVER_MAX);
+    sim->shooting = NUM(SOLVER_SHOOT) > 0;
+    sim->shooting_transient = (int)NUM(SOLVER_SHOOT_T);
+    sim->one_period_window = CHOICE(SOLVER_WINDOW) == 1;
     sim->solver.rtol = NUM(SOLVER_RTOL);
     sim->solver.atol = NUM(SOLVER_ATOL);
     sim->nharmonics = (int)NUM(SOLVER_HARM);

@@ -1,0 +1,117 @@
+/* Hybrid shooting for the periodic steady state (issue 8 item 2): the shot
+ * orbit is the one a long transient from static equilibrium reaches; a
+ * period-2 response is found as period 2; an unstable orbit is rejected and
+ * the transient goes on. References: the same model integrated by the
+ * transient to a 1e-9 steady-state tolerance (a convergence argument: the
+ * period-to-period change bounds the distance to the orbit by
+ * change / (1 - |multiplier|)). */
+#include <math.h>
+#include <string.h>
+
+#include "spurdyn/optim.h"
+#include "spurdyn/study.h"
+#include "tap.h"
+
+static spurdyn_sim_result run_w(const char *const *sets, bool shooting, double steady_tol,
+                                bool one_period)
+{
+    spurdyn_study *s;
+    spurdyn_study_create(&s);
+    for (int i = 0; sets[i]; i++)
+        if (spurdyn_study_assign(s, sets[i], NULL))
+            printf("# bad set %s\n", sets[i]);
+    spurdyn_case c;
+    spurdyn_study_resolve(s, &c, NULL);
+    c.sim.shooting = shooting;
+    c.sim.steady_tol = steady_tol;
+    c.sim.max_mesh_periods = 50000;
+    c.sim.one_period_window = one_period;
+    spurdyn_sim_result r;
+    char reason[160];
+    if (spurdyn_case_simulate(&c, &r, reason, sizeof reason))
+        printf("# simulation failed: %s\n", reason);
+    spurdyn_study_destroy(s);
+    return r;
+}
+
+static spurdyn_sim_result run(const char *const *sets, bool shooting, double steady_tol)
+{
+    return run_w(sets, shooting, steady_tol, false);
+}
+
+static double rel(double a, double b)
+{
+    return fabs(a - b) / fabs(b);
+}
+
+static void orbit(const char *what, const char *const *sets, int period, double tol)
+{
+    spurdyn_sim_result ref = run(sets, false, 1e-9), tr = run(sets, false, 1e-6),
+                       sh = run(sets, true, 1e-6);
+    ok(ref.converged && ref.period_meshes == period,
+       "%s: the 1e-9 transient settles on period %d "
+       "after %d periods",
+       what, ref.period_meshes, ref.periods);
+    ok(sh.shooting == SPURDYN_SHOOTING_ACCEPTED && sh.shooting_period == period &&
+           sh.period_meshes == period,
+       "%s: shooting accepted a period-%d orbit (Newton %d, |mu| max %.4f) %s", what,
+       sh.shooting_period, sh.newton_iterations, sh.floquet_max, sh.shooting_reason);
+    is_abs(rel(sh.rms_accel[0], ref.rms_accel[0]), 0.0, tol, "  its RMS against the reference");
+    is_abs(rel(sh.mesh_harmonics[0], ref.mesh_harmonics[0]), 0.0, 10 * tol,
+           "  its first mesh harmonic against the reference");
+    ok(sh.floquet_max < 1.0, "  every non-neutral Floquet multiplier inside the unit circle");
+    printf("# %s: RMS transient(1e-6) %.12g, shooting %.12g, reference %.12g; RHS %ld vs %ld\n",
+           what, tr.rms_accel[0], sh.rms_accel[0], ref.rms_accel[0], tr.rhs_evaluations,
+           sh.rhs_evaluations);
+}
+
+int main(void)
+{
+    static const char *const design[] = {NULL};
+    orbit("case A, 1500 rpm", design, 1, 1e-8);
+    static const char *const resonance[] = {"operation.speed_rpm=22000", NULL};
+    orbit("case A near the main resonance, 22000 rpm", resonance, 1, 1e-6);
+    static const char *const loss[] = {"operation.speed_rpm=20000", "operation.torque_Nm=20", NULL};
+    orbit("20 N m at 20000 rpm, 40 % contact loss", loss, 1, 1e-6);
+    /* principal parametric resonance (f_m near twice the mesh mode) with
+     * light damping: a period-2 response */
+    static const char *const p2[] = {"operation.speed_rpm=45500", "operation.torque_Nm=20",
+                                     "system.mesh_damping_ratio=0.02", NULL};
+    orbit("period 2 at 45500 rpm, 20 N m, zeta_m 0.02", p2, 2, 1e-6);
+
+    /* 46000 rpm: Newton converges to a period-2 orbit with a multiplier
+     * outside the unit circle; the run falls back, says so, and the result
+     * is the transient's, bit for bit */
+    static const char *const unstable[] = {"operation.speed_rpm=46000", "operation.torque_Nm=20",
+                                           "system.mesh_damping_ratio=0.02", NULL};
+    spurdyn_sim_result tr = run(unstable, false, 1e-6), sh = run(unstable, true, 1e-6);
+    ok(sh.shooting == SPURDYN_SHOOTING_FELL_BACK && strstr(sh.shooting_reason, "unstable") &&
+           sh.floquet_max > 1.0,
+       "an unstable orbit is rejected: %s", sh.shooting_reason);
+    ok(sh.converged && sh.rms_accel[0] == tr.rms_accel[0] && sh.period_meshes == 2,
+       "  and the transient's period-2 result is kept (RMS %.12g)", sh.rms_accel[0]);
+    /* without shooting the transient itself detects period 2 */
+    ok(tr.converged && tr.period_meshes == 2, "the transient detects a period-2 response");
+    /* off by default: the default results are unchanged */
+    spurdyn_sim_result a = run(design, false, 1e-6);
+    ok(a.shooting == SPURDYN_SHOOTING_OFF && a.rms_accel[0] == 298.44601352367175,
+       "shooting off by default: case A RMS 298.44601352367175 bit for bit");
+
+    /* item 3: one steady period measures what a revolution does when the
+     * response is periodic (shot orbit: the state repeats to ~1e-9) */
+    spurdyn_sim_result rev = run_w(design, true, 1e-6, false),
+                       one = run_w(design, true, 1e-6, true);
+    ok(one.window * 20 == rev.window || fabs(one.window * 20 / rev.window - 1) < 1e-12,
+       "one mesh period instead of 20 (window %.6g s vs %.6g s)", one.window, rev.window);
+    is_abs(rel(one.rms_accel[0], rev.rms_accel[0]), 0.0, 3e-10, "  RMS over one period");
+    for (int k = 0; k < 3; k++)
+        is_abs(rel(one.mesh_harmonics[k], rev.mesh_harmonics[k]), 0.0, 3e-9,
+               "  mesh harmonic over one period");
+    is_abs(rel(one.ppdte, rev.ppdte), 0.0, 1e-9, "  PPDTE over one period");
+    /* with per-tooth errors the steady period is the revolution: the same window */
+    static const char *const errs[] = {"errors.profile_um=10", "errors.variation=0.5", NULL};
+    spurdyn_sim_result e1 = run_w(errs, false, 1e-6, false), e2 = run_w(errs, false, 1e-6, true);
+    ok(e1.rms_accel[0] == e2.rms_accel[0] && e1.window == e2.window && e1.period_meshes == 20,
+       "with per-tooth errors one period is the revolution: identical results");
+    return done_testing();
+}
