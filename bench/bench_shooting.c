@@ -9,24 +9,7 @@
 
 #include "design.h" /* tests/design.h: a case A design from overrides */
 #include "spurdyn/simulate.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static double best_of(design *d, const spurdyn_sim_settings *s, int reps, spurdyn_sim_result *r)
-{
-    double best = INFINITY;
-    for (int i = 0; i < reps; i++) {
-        double t0 = now();
-        spurdyn_simulate(d->model, s, NULL, r, NULL, NULL);
-        best = fmin(best, now() - t0);
-    }
-    return best;
-}
+#include "timing.h" /* bench_now, bench_best_eval */
 
 int main(void)
 {
@@ -55,9 +38,10 @@ int main(void)
         sh1.one_period_window = true;
         ref.steady_tol = 1e-9;
         spurdyn_sim_result rt, rs, rs1, rr;
-        best_of(&d, &ref, 1, &rr);
-        double tt = best_of(&d, &tr, 5, &rt), ts = best_of(&d, &sh, 5, &rs),
-               ts1 = best_of(&d, &sh1, 5, &rs1);
+        bench_best_eval(d.model, &ref, 1, &rr);
+        double tt = bench_best_eval(d.model, &tr, 5, &rt),
+               ts = bench_best_eval(d.model, &sh, 5, &rs),
+               ts1 = bench_best_eval(d.model, &sh1, 5, &rs1);
         printf("%-36s %8.2f ms %8.2f ms %6.1fx %6.1fx %8.2f ms %6.1fx %9.2g %9.2g %9.2g %6.3f%s\n",
                cases[k].name, 1e3 * tt, 1e3 * ts, tt / ts,
                (double)rt.rhs_evaluations / rs.rhs_evaluations, 1e3 * ts1, tt / ts1,

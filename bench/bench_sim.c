@@ -10,25 +10,7 @@
 
 #include "design.h" /* tests/design.h: a case A design from overrides */
 #include "spurdyn/simulate.h"
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-/* Best of reps wall times of a steady-state evaluation. */
-static double time_eval(design *d, const spurdyn_sim_settings *s, int reps, spurdyn_sim_result *r)
-{
-    double best = INFINITY;
-    for (int i = 0; i < reps; i++) {
-        double t0 = now();
-        spurdyn_simulate(d->model, s, NULL, r, NULL, NULL);
-        best = fmin(best, now() - t0);
-    }
-    return best;
-}
+#include "timing.h" /* bench_now, bench_best_eval */
 
 int main(void)
 {
@@ -48,14 +30,14 @@ int main(void)
     double best_rhs = INFINITY;
     for (int r = 0; r < 5; r++) {
         spurdyn_model_run_start(&run, 0.0);
-        double t0 = now(), acc = 0;
+        double t0 = bench_now(), acc = 0;
         for (int i = 0; i < N; i++) {
             double t = info.mesh_period * (double)(i % 512) / 512.0 * 0.999;
             run.seg_valid = false;
             spurdyn_model_rhs(t, y, dy, &run);
             acc += dy[10];
         }
-        double dt = (now() - t0) / N;
+        double dt = (bench_now() - t0) / N;
         if (acc == 1.2345)
             return 2;
         best_rhs = fmin(best_rhs, dt);
@@ -64,13 +46,13 @@ int main(void)
     double best_rhs_seg = INFINITY;
     for (int r = 0; r < 5; r++) {
         spurdyn_model_run_start(&run, 0.3 * info.mesh_period);
-        double t0 = now(), acc = 0;
+        double t0 = bench_now(), acc = 0;
         for (int i = 0; i < N; i++) {
             double t = info.mesh_period * (0.3 + 0.2 * (double)(i % 64) / 64.0);
             spurdyn_model_rhs(t, y, dy, &run);
             acc += dy[10];
         }
-        double dt = (now() - t0) / N;
+        double dt = (bench_now() - t0) / N;
         if (acc == 1.2345)
             return 2;
         best_rhs_seg = fmin(best_rhs_seg, dt);
@@ -78,21 +60,21 @@ int main(void)
     free(cache);
 
     spurdyn_sim_result r, re, rp, ra, r5;
-    double t_healthy = time_eval(&d, &d.c.sim, 15, &r);
+    double t_healthy = bench_best_eval(d.model, &d.c.sim, 15, &r);
     spurdyn_sim_settings s5 = d.c.sim;
     s5.steady_tol = 1e-5;
-    double t_tol5 = time_eval(&d, &s5, 15, &r5);
+    double t_tol5 = bench_best_eval(d.model, &s5, 15, &r5);
     long meshes = (long)(r.periods * r.period_meshes) + lround(r.window / info.mesh_period);
     design de, dp;
     if (design_make(&de,
                     (const char *const[]){"errors.profile_um=10", "errors.variation=0.5", NULL}) ||
         design_make(&dp, (const char *const[]){"defect.enabled=true", NULL}))
         return 1;
-    double t_err = time_eval(&de, &de.c.sim, 5, &re);
-    double t_pit = time_eval(&dp, &dp.c.sim, 5, &rp);
+    double t_err = bench_best_eval(de.model, &de.c.sim, 5, &re);
+    double t_pit = bench_best_eval(dp.model, &dp.c.sim, 5, &rp);
     spurdyn_sim_settings as = d.c.sim;
     as.solver.method = SPURDYN_SOLVER_ADAPTIVE;
-    double t_adapt = time_eval(&d, &as, 2, &ra);
+    double t_adapt = bench_best_eval(d.model, &as, 2, &ra);
 
     printf("spurdyn simulate benchmark: case A, 1500 rpm, 100 N m, RK4 256 steps per mesh\n");
     printf("%-58s %12s %10s\n", "quantity", "measured", "target");

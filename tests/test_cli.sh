@@ -6,29 +6,7 @@ SPURDYN=${1:?usage: test_cli.sh path/to/spurdyn [source root]}
 SRC=${2:-$(cd "$(dirname "$0")/.." && pwd)}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-n=0
-failed=0
-check() { # check "description" command...: passes when the command succeeds
-    local what=$1
-    shift
-    n=$((n + 1))
-    if "$@" >/dev/null 2>&1; then
-        echo "ok $n - $what"
-    else
-        echo "not ok $n - $what"
-        failed=$((failed + 1))
-    fi
-}
-# run EXPECTED_STATUS args...: output in $work/out, $work/err
-run() {
-    local want=$1
-    shift
-    "$SPURDYN" "$@" >"$work/out" 2>"$work/err"
-    local got=$?
-    [ "$got" -eq "$want" ] || { echo "# exit $got, wanted $want: $*"; sed 's/^/#   /' "$work/err"; return 1; }
-}
-err_has() { grep -qF -- "$1" "$work/err" || { echo "# stderr lacks '$1':"; sed 's/^/#   /' "$work/err"; return 1; }; }
-out_has() { grep -qF -- "$1" "$work/out"; }
+. "$(dirname "$0")/lib.sh"
 
 check "--version prints the version" bash -c "'$SPURDYN' --version | grep -q '^spurdyn [0-9]'"
 check "help lists the mesh command" bash -c "'$SPURDYN' help | grep -q 'mesh'"

@@ -136,13 +136,8 @@ static void linear_limit(void)
     design_make(&d, SETS("mesh.model=constant", "errors.eccentricity1_um=5",
                          "operation.speed_rpm=30000", "solver.steady_tol=1e-11"));
     const size_t cap = spurdyn_sim_record_length(d.model, &d.c.sim);
-    spurdyn_sim_record rec = {.capacity = cap};
-    rec.t = malloc(sizeof(double) * cap);
-    rec.accel1 = malloc(sizeof(double) * cap);
-    rec.accel2 = malloc(sizeof(double) * cap);
-    rec.dte = malloc(sizeof(double) * cap);
-    rec.force = malloc(sizeof(double) * cap);
-    rec.contact = malloc(sizeof(int) * cap);
+    spurdyn_sim_record rec;
+    spurdyn_sim_record_alloc(&rec, cap);
     spurdyn_sim_result r;
     spurdyn_status st = spurdyn_simulate(d.model, &d.c.sim, NULL, &r, &rec, NULL);
     ok(st == SPURDYN_OK && r.converged && r.contact_loss_fraction == 0.0,
@@ -180,12 +175,7 @@ static void linear_limit(void)
     gsl_vector_complex_free(b);
     gsl_vector_complex_free(x);
     gsl_permutation_free(perm);
-    free(rec.t);
-    free(rec.accel1);
-    free(rec.accel2);
-    free(rec.dte);
-    free(rec.force);
-    free(rec.contact);
+    spurdyn_sim_record_free(&rec);
     design_free(&d);
 }
 

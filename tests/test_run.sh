@@ -7,27 +7,7 @@ SPURDYN=${1:?usage: test_run.sh path/to/spurdyn}
 SPURDYN=$(cd "$(dirname "$SPURDYN")" && pwd)/$(basename "$SPURDYN")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-n=0
-failed=0
-check() {
-    local what=$1
-    shift
-    n=$((n + 1))
-    if "$@" >/dev/null 2>&1; then
-        echo "ok $n - $what"
-    else
-        echo "not ok $n - $what"
-        failed=$((failed + 1))
-    fi
-}
-run() {
-    local want=$1
-    shift
-    "$SPURDYN" "$@" >"$work/out" 2>"$work/err"
-    local got=$?
-    [ "$got" -eq "$want" ] || { echo "# exit $got, wanted $want: $*"; sed 's/^/#   /' "$work/err"; return 1; }
-}
-err_has() { grep -qF -- "$1" "$work/err" || { echo "# stderr lacks '$1':"; sed 's/^/#   /' "$work/err"; return 1; }; }
+. "$(dirname "$0")/lib.sh"
 
 # ---- a sweep: outputs ------------------------------------------------------
 cat >"$work/sw.ini" <<'EOF'

@@ -94,6 +94,12 @@ typedef struct spurdyn_sim_record {
     double *dte_rate; /* may be NULL */
 } spurdyn_sim_record;
 
+/* Allocates a record of capacity n with every array (dte_rate too);
+ * SPURDYN_ERR_NOMEM leaves it empty. spurdyn_sim_record_free frees it (and
+ * accepts an empty one). */
+spurdyn_status spurdyn_sim_record_alloc(spurdyn_sim_record *r, size_t n);
+void spurdyn_sim_record_free(spurdyn_sim_record *r);
+
 /* Samples a record holds for a model and settings (the recorded revolutions
  * plus the closing sample). */
 size_t spurdyn_sim_record_length(const spurdyn_model *m, const spurdyn_sim_settings *s);

@@ -208,7 +208,9 @@ static int run_simulate(const cli_options *opt, spurdyn_study *study)
         d.c.sim.energy = true;
     spurdyn_sim_record rec = {0};
     if (opt->out_dir)
-        rc = cli_record_alloc(&rec, spurdyn_sim_record_length(d.model, &d.c.sim));
+        rc = spurdyn_sim_record_alloc(&rec, spurdyn_sim_record_length(d.model, &d.c.sim))
+                 ? EXIT_RUNTIME
+                 : EXIT_OK;
     spurdyn_sim_result r;
     if (!rc) {
         spurdyn_status st =
@@ -235,7 +237,7 @@ static int run_simulate(const cli_options *opt, spurdyn_study *study)
                        opt->out_dir);
         }
     }
-    cli_record_free(&rec);
+    spurdyn_sim_record_free(&rec);
     cli_design_free(&d);
     return rc;
 }

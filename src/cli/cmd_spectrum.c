@@ -33,8 +33,8 @@ static int compute(const cli_options *opt, spurdyn_study *study, spec_run *s)
     const spurdyn_case *c = &s->d.c;
     spurdyn_sim_settings sim = c->sim;
     sim.window_revolutions = c->signal_revolutions;
-    if ((rc = cli_record_alloc(&s->rec, spurdyn_sim_record_length(s->d.model, &sim))))
-        return rc;
+    if (spurdyn_sim_record_alloc(&s->rec, spurdyn_sim_record_length(s->d.model, &sim)))
+        return EXIT_RUNTIME;
     spurdyn_status st = spurdyn_simulate(s->d.model, &sim, NULL, &s->r, &s->rec, NULL);
     if (st) {
         fprintf(stderr, "spurdyn: error: simulation failed: %s\n", s->r.reason);
@@ -258,7 +258,7 @@ static int run_spectrum(const cli_options *opt, spurdyn_study *study)
                    s.ind.rms, s.ind.peak, s.ind.crest_factor, s.ind.kurtosis, s.fm4, s.na4);
         }
     }
-    cli_record_free(&s.rec);
+    spurdyn_sim_record_free(&s.rec);
     free(s.psd);
     free(s.freq);
     free(s.side_amp);

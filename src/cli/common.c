@@ -326,36 +326,6 @@ int cli_print_json(json_t *j)
     return EXIT_OK;
 }
 
-int cli_record_alloc(spurdyn_sim_record *r, size_t n)
-{
-    memset(r, 0, sizeof *r);
-    r->capacity = n;
-    r->t = malloc(sizeof(double) * n);
-    r->accel1 = malloc(sizeof(double) * n);
-    r->accel2 = malloc(sizeof(double) * n);
-    r->dte = malloc(sizeof(double) * n);
-    r->force = malloc(sizeof(double) * n);
-    r->contact = malloc(sizeof(int) * n);
-    r->dte_rate = malloc(sizeof(double) * n);
-    if (!r->t || !r->accel1 || !r->accel2 || !r->dte || !r->force || !r->contact || !r->dte_rate) {
-        cli_record_free(r);
-        return EXIT_RUNTIME;
-    }
-    return EXIT_OK;
-}
-
-void cli_record_free(spurdyn_sim_record *r)
-{
-    free(r->t);
-    free(r->accel1);
-    free(r->accel2);
-    free(r->dte);
-    free(r->force);
-    free(r->contact);
-    free(r->dte_rate);
-    memset(r, 0, sizeof *r);
-}
-
 int cli_number(const char *option, const char *text, double lo, double hi, double *out)
 {
     char *end;

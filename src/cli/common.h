@@ -93,10 +93,6 @@ int cli_fail(const cli_options *opt, const spurdyn_study *study, spurdyn_status 
 struct json_t;
 int cli_print_json(struct json_t *j);
 
-/* Allocates a simulation record of n samples (arrays NULL on failure). */
-struct spurdyn_sim_record;
-int cli_record_alloc(struct spurdyn_sim_record *r, size_t n);
-void cli_record_free(struct spurdyn_sim_record *r);
 
 /* Parses a number option (a --from value and the like); reports errors. */
 int cli_number(const char *option, const char *text, double lo, double hi, double *out);

@@ -556,16 +556,10 @@ spurdyn_status spurdyn_point_simulate(const spurdyn_case *c, const spurdyn_point
     if (layout->spectra)
         sim.window_revolutions = c->signal_revolutions;
     size_t n = spurdyn_sim_record_length(ms.model, &sim);
-    spurdyn_sim_record r = {.capacity = n};
-    r.t = malloc(sizeof(double) * n);
-    r.accel1 = malloc(sizeof(double) * n);
-    r.accel2 = malloc(sizeof(double) * n);
-    r.dte = malloc(sizeof(double) * n);
-    r.force = malloc(sizeof(double) * n);
-    r.contact = malloc(sizeof(int) * n);
+    spurdyn_sim_record r;
     spurdyn_sim_result res;
     spurdyn_spectrum *sp = NULL;
-    if (!r.t || !r.accel1 || !r.accel2 || !r.dte || !r.force || !r.contact) {
+    if (spurdyn_sim_record_alloc(&r, n)) {
         st = SPURDYN_ERR_NOMEM;
         snprintf(reason, rs, "out of memory for a record of %zu samples", n);
         goto done;
@@ -628,12 +622,7 @@ spurdyn_status spurdyn_point_simulate(const spurdyn_case *c, const spurdyn_point
     }
 done:
     spurdyn_spectrum_destroy(sp);
-    free(r.t);
-    free(r.accel1);
-    free(r.accel2);
-    free(r.dte);
-    free(r.force);
-    free(r.contact);
+    spurdyn_sim_record_free(&r);
     model_set_free(&ms);
     return st;
 }

@@ -59,6 +59,36 @@ spurdyn_status spurdyn_sim_settings_validate(const spurdyn_sim_settings *s,
     return SPURDYN_OK;
 }
 
+spurdyn_status spurdyn_sim_record_alloc(spurdyn_sim_record *r, size_t n)
+{
+    memset(r, 0, sizeof *r);
+    r->capacity = n;
+    r->t = malloc(sizeof(double) * n);
+    r->accel1 = malloc(sizeof(double) * n);
+    r->accel2 = malloc(sizeof(double) * n);
+    r->dte = malloc(sizeof(double) * n);
+    r->force = malloc(sizeof(double) * n);
+    r->contact = malloc(sizeof(int) * n);
+    r->dte_rate = malloc(sizeof(double) * n);
+    if (!r->t || !r->accel1 || !r->accel2 || !r->dte || !r->force || !r->contact || !r->dte_rate) {
+        spurdyn_sim_record_free(r);
+        return SPURDYN_ERR_NOMEM;
+    }
+    return SPURDYN_OK;
+}
+
+void spurdyn_sim_record_free(spurdyn_sim_record *r)
+{
+    free(r->t);
+    free(r->accel1);
+    free(r->accel2);
+    free(r->dte);
+    free(r->force);
+    free(r->contact);
+    free(r->dte_rate);
+    memset(r, 0, sizeof *r);
+}
+
 size_t spurdyn_sim_record_length(const spurdyn_model *m, const spurdyn_sim_settings *s)
 {
     spurdyn_model_info info;
