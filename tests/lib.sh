@@ -22,3 +22,11 @@ run() {
 }
 err_has() { grep -qF -- "$1" "$work/err" || { echo "# stderr lacks '$1':"; sed 's/^/#   /' "$work/err"; return 1; }; }
 out_has() { grep -qF -- "$1" "$work/out"; }
+# wait_lines FILE N: waits (up to 30 s) until FILE has at least N lines
+wait_lines() {
+    for _ in $(seq 1 3000); do
+        [ -f "$1" ] && [ "$(wc -l <"$1")" -ge "$2" ] && return 0
+        sleep 0.01
+    done
+    return 1
+}

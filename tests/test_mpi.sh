@@ -7,9 +7,8 @@ MPIRUN=${2:?usage: test_mpi.sh path/to/spurdyn mpirun}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 mpi=("$MPIRUN" --allow-run-as-root --oversubscribe -np 2)
-n=0
-failed=0
-check() {
+. "$(dirname "$0")/lib.sh"
+check() { # as lib.sh's, but shows the log of a failure
     local what=$1
     shift
     n=$((n + 1))
@@ -46,10 +45,7 @@ check "the sweep on 2 ranks: identical sweep.csv and psd.csv" bash -c "$(printf 
 # resume it in one process: the journals of both ranks are read
 "${mpi[@]}" "$SPURDYN" run "$work/sw.ini" --out "$work/s3" --quiet >/dev/null 2>&1 &
 pid=$!
-for _ in $(seq 1 3000); do
-    [ -f "$work/s3/run.journal" ] && [ "$(wc -l <"$work/s3/run.journal")" -ge 6 ] && break
-    sleep 0.01
-done
+wait_lines "$work/s3/run.journal" 6
 kill -TERM "$pid"
 wait "$pid" 2>/dev/null
 check "a 2-rank run stopped part-way left journals of both ranks" bash -c "test -f '$work/s3/run.journal' && ls '$work/s3' | grep -q 'run.journal.rank1' && test ! -e '$work/s3/sweep.csv'"

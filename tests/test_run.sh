@@ -79,10 +79,7 @@ EOF
 check "an uninterrupted sweep of 82 points" run 0 run "$work/long.ini" --out "$work/full" --quiet
 "$SPURDYN" run "$work/long.ini" --out "$work/part" --quiet >/dev/null 2>&1 &
 pid=$!
-for _ in $(seq 1 3000); do
-    [ -f "$work/part/run.journal" ] && [ "$(wc -l <"$work/part/run.journal")" -ge 11 ] && break
-    sleep 0.01
-done
+wait_lines "$work/part/run.journal" 11
 kill -KILL "$pid"
 wait "$pid" 2>/dev/null
 killed=$?
@@ -95,7 +92,7 @@ check "  no outputs yet" test ! -e "$work/part/sweep.csv"
 check "the same command resumes" run 0 run "$work/long.ini" --out "$work/part"
 check "  and computes only the points not in the journal" bash -c "grep -q 'resuming: $journaled of 82 points are in the journal' '$work/err' && grep -q '82 points, $journaled from the journal, $((82 - journaled)) computed' '$work/err'"
 check "  sweep.csv is byte-identical to the uninterrupted run's" cmp "$work/full/sweep.csv" "$work/part/sweep.csv"
-check "  so are psd.csv, sweep.json and the manifest" bash -c "cmp '$work/full/psd.csv' '$work/part/psd.csv' && cmp '$work/full/sweep.json' '$work/part/sweep.json'"
+check "  so are psd.csv and sweep.json" bash -c "cmp '$work/full/psd.csv' '$work/part/psd.csv' && cmp '$work/full/sweep.json' '$work/part/sweep.json'"
 check "  and the journal is gone" test ! -e "$work/part/run.journal"
 check "a journal whose last line was cut: that point is recomputed, the rest kept" run 0 run "$work/long.ini" --out "$work/cut"
 check "  resumed from $((journaled - 1)) points, byte-identical" bash -c "grep -q 'resuming: $((journaled - 1)) of 82' '$work/err' && cmp '$work/full/sweep.csv' '$work/cut/sweep.csv'"
@@ -103,10 +100,7 @@ check "  resumed from $((journaled - 1)) points, byte-identical" bash -c "grep -
 # SIGINT: stops cleanly, says so, the journal keeps the finished points
 "$SPURDYN" run "$work/long.ini" --out "$work/int" --quiet >/dev/null 2>"$work/interr" &
 pid=$!
-for _ in $(seq 1 3000); do
-    [ -f "$work/int/run.journal" ] && [ "$(wc -l <"$work/int/run.journal")" -ge 6 ] && break
-    sleep 0.01
-done
+wait_lines "$work/int/run.journal" 6
 kill -INT "$pid"
 wait "$pid"
 check "SIGINT during a sweep: exit 130 and a message saying how to resume" bash -c "test $? -eq 130 && grep -q 'interrupted by SIGINT' '$work/interr' && grep -q 'resumes from there' '$work/interr'"
