@@ -104,6 +104,7 @@ wait_lines "$work/int/run.journal" 6
 kill -INT "$pid"
 wait "$pid"
 check "SIGINT during a sweep: exit 130 and a message saying how to resume" bash -c "test $? -eq 130 && grep -q 'interrupted by SIGINT' '$work/interr' && grep -q 'resumes from there' '$work/interr'"
+check "  the finished points are written, the rest marked not_run, the journal kept" bash -c "grep -q ',ok\$' '$work/int/sweep.csv' && grep -q ',not_run\$' '$work/int/sweep.csv' && python3 -c \"import json; assert json.load(open('$work/int/sweep.json'))['interrupted'] is True\" && test -f '$work/int/run.journal'"
 check "  resumed: byte-identical" bash -c "'$SPURDYN' run '$work/long.ini' --out '$work/int' --quiet && cmp '$work/full/sweep.csv' '$work/int/sweep.csv'"
 
 # a journal of another study is refused

@@ -64,6 +64,8 @@ static const char *status_word(int st)
         return "out_of_range";
     case SPURDYN_ERR_UNSUPPORTED:
         return "unsupported";
+    case CLI_POINT_NOT_RUN:
+        return "not_run";
     default:
         return "failed";
     }
@@ -508,7 +510,10 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
     so.pts = &pts;
     bool root;
     rc = cli_points_run(opt, study, opt->out_dir, &pts, &root);
-    if (rc || !root) {
+    /* interrupted: the finished points are written too (the rest "not_run"),
+     * and the journal stays for the resumed run */
+    const bool interrupted = rc == EXIT_INTERRUPTED;
+    if ((rc && !interrupted) || !root) {
         free(pts.records);
         free(pts.status);
         spurdyn_plan_destroy(plan);
@@ -539,7 +544,7 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
         }
         json_object_set_new(e, "values", vals);
         json_object_set_new(e, "status", json_string(status_word(pts.status[i])));
-        failed += pts.status[i] != SPURDYN_OK;
+        failed += pts.status[i] != SPURDYN_OK && pts.status[i] != CLI_POINT_NOT_RUN;
         if (table) {
             static const char *rown[SPURDYN_TROW_COUNT] = {"baseline", "classic", "healthy",
                                                            "pitted"};
@@ -568,11 +573,13 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
         json_array_append_new(arr, e);
     }
     json_object_set_new(j, "points_failed", json_integer(failed));
+    if (interrupted)
+        json_object_set_new(j, "interrupted", json_true());
     json_object_set_new(j, "points", arr);
     if (failed && !opt->quiet)
         fprintf(stderr, "spurdyn: warning: %ld of %ld points failed (status in the table)\n",
                 failed, pts.npoints);
-    if (!opt->quiet)
+    if (!opt->quiet && !interrupted)
         fprintf(stderr, "spurdyn %s: %ld points, %ld from the journal, %ld computed\n", pts.what,
                 pts.npoints, pts.resumed, pts.computed);
     rc = EXIT_OK;
@@ -599,9 +606,11 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
             rc = cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
         }
     }
-    if (!rc && opt->out_dir)
+    if (!rc && opt->out_dir && !interrupted)
         cli_points_finish(opt->out_dir);
-    if (!rc) {
+    if (!rc && interrupted) {
+        rc = EXIT_INTERRUPTED; /* the outputs of the finished points are written */
+    } else if (!rc) {
         if (opt->json) {
             rc = cli_print_json(j);
             j = NULL;

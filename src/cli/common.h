@@ -93,7 +93,6 @@ int cli_fail(const cli_options *opt, const spurdyn_study *study, spurdyn_status 
 struct json_t;
 int cli_print_json(struct json_t *j);
 
-
 /* Parses a number option (a --from value and the like); reports errors. */
 int cli_number(const char *option, const char *text, double lo, double hi, double *out);
 

@@ -403,6 +403,9 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
                 cli_signal_name(), p->resumed + p->computed, p->npoints,
                 out_dir ? " and journaled in " : " (no --out, so no journal)",
                 out_dir ? out_dir : "");
+    for (long i = 0; i < p->npoints; i++)
+        if (!done[i])
+            p->status[i] = CLI_POINT_NOT_RUN;
 out:
     free(done);
     free(skip);
