@@ -46,9 +46,10 @@ json_t *cli_sim_json(const cli_design *d, const spurdyn_sim_result *r)
         json_object_set_new(sh, "outcome", json_string(outcome[r->shooting]));
         json_object_set_new(sh, "period", json_integer(r->shooting_period));
         json_object_set_new(sh, "newton_iterations", json_integer(r->newton_iterations));
+        json_object_set_new(sh, "attempts", json_integer(r->shooting_attempts));
         json_object_set_new(sh, "floquet_max", json_real(r->floquet_max));
-        if (r->shooting == SPURDYN_SHOOTING_FELL_BACK)
-            json_object_set_new(sh, "reason", json_string(r->shooting_reason));
+        if (*r->shooting_reason)
+            json_object_set_new(sh, "last_fallback", json_string(r->shooting_reason));
         json_object_set_new(ss, "shooting", sh);
     }
     json_object_set_new(o, "steady_state", ss);

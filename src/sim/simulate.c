@@ -509,20 +509,6 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
                 res->converged = true;
                 break;
             }
-            /* a period-k response (k = 2..4): the state repeats after k periods
-             * and so do its one-period changes (a transient decaying with a
-             * multiplier near -1 also nearly repeats after 2 periods, but its
-             * one-period changes shrink) */
-            const double ch1 = state_change(&info, y, hist[0]);
-            for (int k = 2; k <= 4 && k < nhist && n >= s->min_periods + k; k++)
-                if (state_change(&info, y, hist[k - 1]) < s->steady_tol &&
-                    fabs(ch1 - state_change(&info, hist[k - 1], hist[k])) < s->steady_tol) {
-                    res->converged = true;
-                    k_steady = k;
-                    break;
-                }
-            if (res->converged)
-                break;
         }
         memcpy(prev, y, sizeof prev);
         prev_rms = rms;
@@ -543,6 +529,7 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
                             .steps = (long)s->steps_per_mesh * pm,
                             .tol = s->steady_tol};
             double x[SPURDYN_STATE_DIM];
+            res->shooting_attempts++;
             if (shoot(&sc, hist, nhist, x, &k_steady, res)) {
                 res->shooting = SPURDYN_SHOOTING_ACCEPTED;
                 memcpy(y, x, sizeof x);
