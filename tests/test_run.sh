@@ -57,6 +57,7 @@ printf '[study]\nkind = sweep\n[sweep]\naxis1 = gear.zz\nvalues1 = 1\n' >"$work/
 check "an unknown axis key: exit 2 naming sweep.axis1" bash -c "'$SPURDYN' run '$work/bad2.ini' --out '$work/bad2' 2>&1 | grep -q 'sweep.axis1'; test \${PIPESTATUS[0]} -eq 2"
 check "a metric that does not exist: exit 2" run 2 sweep "$work/sw.ini" --set sweep.plot_metrics=loudness
 check "  names sweep.plot_metrics" err_has "sweep.plot_metrics"
+check "more than 8 plotted metrics: exit 2" run 2 sweep "$work/sw.ini" --set sweep.plot_metrics=h1,h2,h3,h4,h5,ppdte,rms_accel,kurtosis,ptp_accel
 check "a study kind that does not exist: exit 2" run 2 run --set study.kind=dance
 
 # ---- the journal: SIGKILL, then resume ----------------------------------------

@@ -98,11 +98,13 @@ static void point_label(const spurdyn_plan *p, long i, char *buf, size_t n)
 
 /* ---- sweep outputs ----------------------------------------------------- */
 
+#define MAX_PLOTTED 8 /* metrics plotted: each writes up to four files */
+
 typedef struct sweep_out {
     const spurdyn_plan *plan;
     const cli_points *pts;
     const spurdyn_point_layout *layout;
-    int metrics[SPURDYN_M_COUNT]; /* plotted */
+    int metrics[MAX_PLOTTED]; /* plotted */
     int nmetrics;
     int steps_per_mesh, segment;
 } sweep_out;
@@ -199,8 +201,7 @@ static int sweep_write(const cli_options *opt, const spurdyn_study *study, const
                        const sweep_out *s, json_t *j)
 {
     spurdyn_output *out;
-    cli_options o2 = *opt;
-    if (cli_output_begin(&o2, &out))
+    if (cli_output_begin(opt, &out))
         return EXIT_INPUT;
     const char *files[64];
     int nf = 0;
@@ -224,14 +225,13 @@ static int sweep_write(const cli_options *opt, const spurdyn_study *study, const
     const int n1 = spurdyn_plan_axis_length(p, 0), n2 = na > 1 ? spurdyn_plan_axis_length(p, 1) : 1;
     long stride1 = n / n1; /* points per value of axis 1 (factorial) */
     double *xs = malloc(sizeof(double) * (size_t)(n + 1) * 2), *ys = xs ? xs + n + 1 : NULL;
-    double *zs = malloc(sizeof(double) * (size_t)(n + 1));
-    static char names[SPURDYN_M_COUNT * 2][96];
+    char names[MAX_PLOTTED * 2][96], fn[MAX_PLOTTED * 4][100];
     char xl[120], yl[120], labels[SPURDYN_PLOT_MAX_SERIES][96];
     const spurdyn_key_info *k1 =
         spurdyn_study_key(spurdyn_study_key_find(spurdyn_plan_axis_key(p, 0)));
     snprintf(xl, sizeof xl, "%s [%s]", spurdyn_plan_axis_key(p, 0), *k1->unit ? k1->unit : "-");
     bool numeric1 = isfinite(spurdyn_plan_number(p, 0, 0));
-    for (int mi = 0; mi < s->nmetrics && !bad && xs && zs; mi++) {
+    for (int mi = 0; mi < s->nmetrics && !bad && xs; mi++) {
         const int m = s->metrics[mi];
         snprintf(yl, sizeof yl, "%s", spurdyn_metric_header((spurdyn_metric)m));
         spurdyn_figure f = {.npanels = 1};
@@ -272,7 +272,6 @@ static int sweep_write(const cli_options *opt, const spurdyn_study *study, const
             }
         }
         bad |= spurdyn_output_figure(out, &f) != SPURDYN_OK;
-        static char fn[SPURDYN_M_COUNT * 4][100];
         snprintf(fn[4 * mi], sizeof fn[0], "%s.svg", f.name);
         snprintf(fn[4 * mi + 1], sizeof fn[0], "%s.png", f.name);
         files[nf++] = fn[4 * mi];
@@ -366,11 +365,10 @@ static int sweep_write(const cli_options *opt, const spurdyn_study *study, const
         files[nf++] = spectra ? "psd.png" : "traces.png";
     }
     free(xs);
-    free(zs);
     files[nf++] = "study.ini";
     files[nf++] = "manifest.json";
-    bad = bad || cli_write_provenance(&o2, study, out, files, nf);
-    return cli_output_finish(&o2, out, bad ? EXIT_RUNTIME : EXIT_OK);
+    bad = bad || !xs || cli_write_provenance(opt, study, out, files, nf);
+    return cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
 }
 
 /* ---- table outputs ----------------------------------------------------- */
@@ -493,8 +491,16 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
             spurdyn_plan_destroy(plan);
             return cli_fail(opt, study, SPURDYN_ERR_RANGE, &diag);
         }
-        if (so.nmetrics < SPURDYN_M_COUNT)
-            so.metrics[so.nmetrics++] = m;
+        if (so.nmetrics == MAX_PLOTTED) {
+            spurdyn_diagnostic_set(&diag, SPURDYN_ERR_RANGE, "sweep.plot_metrics",
+                                   "at most %d metrics are plotted (every metric is in the "
+                                   "tables)",
+                                   MAX_PLOTTED);
+            diag.line = spurdyn_study_key_line(study, "sweep.plot_metrics");
+            spurdyn_plan_destroy(plan);
+            return cli_fail(opt, study, SPURDYN_ERR_RANGE, &diag);
+        }
+        so.metrics[so.nmetrics++] = m;
     }
     sweep_ctx ctx = {.study = study, .plan = plan, .table = table};
     spurdyn_point_layout_of(&base, !table && spurdyn_study_value(study, "sweep.spectra") > 0,
