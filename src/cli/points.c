@@ -294,6 +294,9 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
     for (long i = 0; i < p->npoints; i++)
         p->status[i] = SPURDYN_OK;
     run_ctx r = {.p = p, .done = done, .quiet = opt->quiet || mpi_rank != 0, .mine = mine};
+#ifdef SPURDYN_HAVE_MPI
+    bool collective = false; /* the ranks have met after the points */
+#endif
     int rc = EXIT_OK;
     char path[1200];
     if (out_dir) {
@@ -380,6 +383,7 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
         rc = EXIT_RUNTIME;
     }
 #ifdef SPURDYN_HAVE_MPI
+    collective = true;
     if (mpi_size > 1) {
         int stop = cli_interrupted != 0 || rc != EXIT_OK, any = 0;
         MPI_Allreduce(&stop, &any, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
@@ -407,6 +411,12 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
         if (!done[i])
             p->status[i] = CLI_POINT_NOT_RUN;
 out:
+#ifdef SPURDYN_HAVE_MPI
+    /* a rank that fails before the shared part would leave the others
+     * waiting for it: stop them all */
+    if (rc && !collective && mpi_size > 1)
+        MPI_Abort(MPI_COMM_WORLD, rc);
+#endif
     free(done);
     free(skip);
     free(mine);
