@@ -48,7 +48,7 @@ pid=$!
 wait_lines "$work/s3/run.journal" 6
 kill -TERM "$pid"
 wait "$pid" 2>/dev/null
-check "a 2-rank run stopped part-way left journals of both ranks" bash -c "test -f '$work/s3/run.journal' && ls '$work/s3' | grep -q 'run.journal.rank1' && test ! -e '$work/s3/sweep.csv'"
+check "a 2-rank run stopped part-way left journals of both ranks and a partial sweep.csv" bash -c "test -f '$work/s3/run.journal' && ls '$work/s3' | grep -q 'run.journal.rank1' && grep -q ',not_run\$' '$work/s3/sweep.csv'"
 check "  resumed in one process: byte-identical" bash -c "'$SPURDYN' run '$work/sw.ini' --out '$work/s3' 2> '$work/err' >/dev/null && grep -q 'from the journal' '$work/err' && cmp '$work/s1/sweep.csv' '$work/s3/sweep.csv' && ! ls '$work/s3' | grep -q journal"
 echo "1..$n"
 [ "$failed" -eq 0 ]
