@@ -23,22 +23,8 @@ check() { # as lib.sh's, but shows the log of a failure
 tol=(tolerance --quiet --tolerances 5,20 --draws 6 --pitted --set errors.variation=0.5)
 check "tolerance in one process" "$SPURDYN" "${tol[@]}" --out "$work/t1"
 check "tolerance on 2 ranks: identical tolerance.csv and tolerance.json" bash -c "$(printf '%q ' "${mpi[@]}" "$SPURDYN" "${tol[@]}") --out '$work/t2' && cmp '$work/t1/tolerance.csv' '$work/t2/tolerance.csv' && cmp '$work/t1/tolerance.json' '$work/t2/tolerance.json'"
-cat >"$work/sw.ini" <<'INI'
-[study]
-name = mpi-sweep
-kind = sweep
-[relief]
-type = tip
-[signal]
-revolutions = 12
-[sweep]
-axis1 = operation.speed_rpm
-values1 = 1000:200:9000
-axis2 = relief.amount_um
-values2 = 0, 8
-spectra = true
-threads = 1
-INI
+# the shared 82-point sweep, one thread per rank
+{ cat "$(dirname "$0")/data/sweep-82.ini"; echo "threads = 1"; } >"$work/sw.ini"
 check "a sweep in one process" "$SPURDYN" run "$work/sw.ini" --out "$work/s1" --quiet
 check "the sweep on 2 ranks: identical sweep.csv and psd.csv" bash -c "$(printf '%q ' "${mpi[@]}" "$SPURDYN") run '$work/sw.ini' --out '$work/s2' --quiet && cmp '$work/s1/sweep.csv' '$work/s2/sweep.csv' && cmp '$work/s1/psd.csv' '$work/s2/psd.csv'"
 # stop a 2-rank run part-way (SIGTERM to mpirun reaches both ranks), then

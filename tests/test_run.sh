@@ -61,22 +61,8 @@ check "more than 8 plotted metrics: exit 2" run 2 sweep "$work/sw.ini" --set swe
 check "a study kind that does not exist: exit 2" run 2 run --set study.kind=dance
 
 # ---- the journal: SIGKILL, then resume ----------------------------------------
-cat >"$work/long.ini" <<'EOF'
-[study]
-name = long
-kind = sweep
-[relief]
-type = tip
-[signal]
-revolutions = 12
-[sweep]
-axis1 = operation.speed_rpm
-values1 = 1000:200:9000
-axis2 = relief.amount_um
-values2 = 0, 8
-spectra = true
-threads = 2
-EOF
+# the shared 82-point sweep, on 2 threads
+{ cat "$(dirname "$0")/data/sweep-82.ini"; echo "threads = 2"; } >"$work/long.ini"
 check "an uninterrupted sweep of 82 points" run 0 run "$work/long.ini" --out "$work/full" --quiet
 "$SPURDYN" run "$work/long.ini" --out "$work/part" --quiet >/dev/null 2>&1 &
 pid=$!
