@@ -47,6 +47,9 @@ typedef enum spurdyn_objective_kind {
     SPURDYN_OBJ_DYNAMIC_FACTOR, /* max F / (T / r_b1) [-] */
 } spurdyn_objective_kind;
 
+/* The unit an objective is reported in: "m/s^2", "um" or "-". */
+const char *spurdyn_objective_unit(spurdyn_objective_kind o);
+
 typedef enum spurdyn_robust {
     SPURDYN_ROBUST_NONE,     /* the base case's errors */
     SPURDYN_ROBUST_MEAN,     /* mean over the draws */

@@ -13,7 +13,6 @@
 
 static const char *objective_names[] = {"rms_bearing_accel", "weighted_mesh_harmonics", "ppdte_um",
                                         "dynamic_factor"};
-static const char *objective_units[] = {"m/s^2", "m/s^2", "um", "-"};
 static const char *type_names[] = {"none", "tip", "root", "tip+root"};
 
 typedef struct row {
@@ -111,7 +110,7 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
         cli_design_free(&d);
         return rc;
     }
-    progress_ctx pc = {.quiet = opt->quiet, .unit = objective_units[p->objective], .o = o};
+    progress_ctx pc = {.quiet = opt->quiet, .unit = spurdyn_objective_unit(p->objective), .o = o};
     spurdyn_optimizer_set_progress(o, progress, &pc);
     row rows[5];
     memset(rows, 0, sizeof rows);
@@ -157,7 +156,7 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
     json_object_set_new(j, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
     json_object_set_new(j, "study", json_string(d.c.name));
     json_object_set_new(j, "objective_name", json_string(objective_names[p->objective]));
-    json_object_set_new(j, "objective_unit", json_string(objective_units[p->objective]));
+    json_object_set_new(j, "objective_unit", json_string(spurdyn_objective_unit(p->objective)));
     json_object_set_new(
         j, "form", json_string(p->form == SPURDYN_FORM_MINIMISE ? "minimise" : "max_tolerance"));
     for (int i = 0; i < 5; i++)
@@ -183,9 +182,9 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
                 "| design | x1 | x2 | relief | amount [um] | length [mm] | tolerance [um] | "
                 "healthy [%s] | pitted [%s] | evaluations |\n|---|---|---|---|---|---|---|---|---|"
                 "---|\n",
-                d.c.name, objective_names[p->objective], objective_units[p->objective],
+                d.c.name, objective_names[p->objective], spurdyn_objective_unit(p->objective),
                 p->form == SPURDYN_FORM_MINIMISE ? "minimised" : "largest tolerance under target",
-                objective_units[p->objective], objective_units[p->objective]);
+                spurdyn_objective_unit(p->objective), spurdyn_objective_unit(p->objective));
             double *csv = malloc(sizeof(double) * 5 * 8);
             int nrow = 0;
             for (int i = 0; i < 5 && u < sizeof md; i++) {
@@ -278,7 +277,7 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
             j = NULL;
         } else {
             printf("spurdyn optimise: %s, objective %s [%s]\n\n", d.c.name,
-                   objective_names[p->objective], objective_units[p->objective]);
+                   objective_names[p->objective], spurdyn_objective_unit(p->objective));
             printf("  %-9s %8s %8s %-16s %10s %10s %10s %12s %12s\n", "design", "x1", "x2",
                    "relief", "amount um", "length mm", "tol. um", "healthy", "pitted");
             for (int i = 0; i < 5; i++) {

@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "common.h"
 #include "points.h"
+#include "spurdyn/optim.h"
 #include "spurdyn/output.h"
 #include "spurdyn/plan.h"
 #include "spurdyn/version.h"
@@ -593,8 +594,7 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
         rc = sweep_write(opt, study, base.name, &so, j);
     } else if (opt->out_dir) {
         spurdyn_output *out;
-        static const char *unit_of[] = {"m/s^2", "m/s^2", "um", "-"};
-        const char *unit = unit_of[base.optim.objective];
+        const char *unit = spurdyn_objective_unit(base.optim.objective);
         if (!(rc = cli_output_begin(opt, &out))) {
             char *csv = table_text(plan, &pts, base.optim.pitted, false, base.name, unit);
             char *md = table_text(plan, &pts, base.optim.pitted, true, base.name, unit);
@@ -621,9 +621,8 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
             rc = cli_print_json(j);
             j = NULL;
         } else {
-            static const char *unit_of[] = {"m/s^2", "m/s^2", "um", "-"};
             char *md = table ? table_text(plan, &pts, base.optim.pitted, true, base.name,
-                                          unit_of[base.optim.objective])
+                                          spurdyn_objective_unit(base.optim.objective))
                              : sweep_markdown(&so, base.name);
             if (md)
                 fputs(md, stdout);

@@ -27,6 +27,12 @@ const char *spurdyn_var_key(spurdyn_var v)
     return v < SPURDYN_NVARS ? var_keys[v] : "";
 }
 
+const char *spurdyn_objective_unit(spurdyn_objective_kind o)
+{
+    static const char *const units[] = {"m/s^2", "m/s^2", "um", "-"};
+    return o >= SPURDYN_OBJ_RMS && o <= SPURDYN_OBJ_DYNAMIC_FACTOR ? units[o] : "";
+}
+
 double spurdyn_var_unit_factor(spurdyn_var v)
 {
     return v < SPURDYN_NVARS ? var_factor[v] : 1.0;
