@@ -67,6 +67,27 @@ spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_
                                           double t0, double t1, long nsteps, double *y,
                                           spurdyn_step_observer observer, void *observer_ctx);
 
+/* The same advance one grid step at a time, for a driver that computes the
+ * RK4 steps of several systems at once (lanes, spurdyn_batch): begin, then
+ * per step prepare and take (or accept), exactly as advance does. */
+spurdyn_status spurdyn_integrator_begin(spurdyn_integrator *it, const spurdyn_ode_system *sys,
+                                        double t0, double t1, long nsteps);
+/* Prepares the next grid step [ta, tb]: returns -1 when the advance is
+ * complete, 1 when the step is one plain RK4 step (no breakpoint inside; the
+ * segment callback has been made for it), 0 when it needs splitting. */
+int spurdyn_integrator_prepare(spurdyn_integrator *it, const spurdyn_ode_system *sys, double *y,
+                               double *ta, double *tb);
+/* Takes the prepared step from y (in place), splits and events included. */
+spurdyn_status spurdyn_integrator_take(spurdyn_integrator *it, const spurdyn_ode_system *sys,
+                                       double *y);
+/* For a plain step computed by the caller: the event values it starts from
+ * when they are the previous step's end values (NULL: the caller evaluates
+ * the events at (ta, y)); if no event changes sign between those and g1 (the
+ * events at (tb, trial)), accept() completes the step, the caller setting
+ * y = trial; otherwise the caller calls take(). */
+const double *spurdyn_integrator_start_events(const spurdyn_integrator *it);
+void spurdyn_integrator_accept(spurdyn_integrator *it, const double *g1, int nevents);
+
 typedef struct spurdyn_integrator_stats {
     long rhs_evaluations;
     long steps;        /* steps taken (RK4: grid steps plus split parts) */

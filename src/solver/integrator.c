@@ -15,6 +15,11 @@ struct spurdyn_integrator {
     double g0[32], g1[32];
     bool g_cached;                /* g1 of the last step holds for the next step's start */
     double next_bp, next_bp_from; /* the system's next breakpoint, asked at next_bp_from */
+    /* the advance under way (spurdyn_integrator_begin) and its prepared step */
+    double t0, t1, h, eps;
+    long nsteps, i;
+    double ta, tb;
+    bool plain;
     spurdyn_integrator_stats stats;
     gsl_odeiv2_driver *driver;
     gsl_odeiv2_system gsys;
@@ -266,35 +271,61 @@ static int substep(spurdyn_integrator *it, const spurdyn_ode_system *sys, double
     return t_b < tb ? smooth_piece(it, sys, t_b, tb, y) : 0;
 }
 
-spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_ode_system *sys,
-                                          double t0, double t1, long nsteps, double *y,
-                                          spurdyn_step_observer observer, void *observer_ctx)
+spurdyn_status spurdyn_integrator_begin(spurdyn_integrator *it, const spurdyn_ode_system *sys,
+                                        double t0, double t1, long nsteps)
 {
-    if (!it || !sys || !y || sys->dim != it->dim || nsteps < 1 || !(t1 > t0) || sys->nevents < 0 ||
+    if (!it || !sys || sys->dim != it->dim || nsteps < 1 || !(t1 > t0) || sys->nevents < 0 ||
         sys->nevents > 32)
         return SPURDYN_ERR_INVALID_ARG;
-    const double h = (t1 - t0) / (double)nsteps;
-    const double eps = 1e-9 * h;
+    it->t0 = t0;
+    it->t1 = t1;
+    it->nsteps = nsteps;
+    it->i = 0;
+    it->h = (t1 - t0) / (double)nsteps;
+    it->eps = 1e-9 * it->h;
     it->g_cached = false;
-    it->next_bp = -INFINITY; /* ask the system afresh in each call */
+    it->next_bp = -INFINITY; /* ask the system afresh in each advance */
     it->next_bp_from = INFINITY;
-    for (long i = 0; i < nsteps; i++) {
-        double ta = t0 + (double)i * h;
-        double tb = i + 1 == nsteps ? t1 : t0 + (double)(i + 1) * h;
-        /* the next breakpoint, asked for only when the last one is passed */
-        if (!sys->next_breakpoint)
-            it->next_bp = INFINITY;
-        else if (!(it->next_bp > ta + eps) || it->next_bp_from > ta)
-            it->next_bp = sys->next_breakpoint(ta, sys->ctx), it->next_bp_from = ta;
+    return SPURDYN_OK;
+}
+
+int spurdyn_integrator_prepare(spurdyn_integrator *it, const spurdyn_ode_system *sys, double *y,
+                               double *ta_out, double *tb_out)
+{
+    if (it->i >= it->nsteps)
+        return -1;
+    const long i = it->i;
+    const double ta = it->t0 + (double)i * it->h;
+    const double tb = i + 1 == it->nsteps ? it->t1 : it->t0 + (double)(i + 1) * it->h;
+    /* the next breakpoint, asked for only when the last one is passed */
+    if (!sys->next_breakpoint)
+        it->next_bp = INFINITY;
+    else if (!(it->next_bp > ta + it->eps) || it->next_bp_from > ta)
+        it->next_bp = sys->next_breakpoint(ta, sys->ctx), it->next_bp_from = ta;
+    it->ta = ta;
+    it->tb = tb;
+    it->plain = !(it->next_bp < tb - it->eps);
+    if (it->plain && sys->segment)
+        sys->segment(ta, tb, y, sys->ctx);
+    *ta_out = ta;
+    *tb_out = tb;
+    return it->plain;
+}
+
+spurdyn_status spurdyn_integrator_take(spurdyn_integrator *it, const spurdyn_ode_system *sys,
+                                       double *y)
+{
+    double ta = it->ta;
+    const double tb = it->tb, grid_ta = ta;
+    if (!it->plain) {
         double bp = it->next_bp;
-        while (bp < tb - eps) {
-            if (bp > ta + eps) {
+        while (bp < tb - it->eps) {
+            if (bp > ta + it->eps) {
                 if (sys->segment)
                     sys->segment(ta, bp, y, sys->ctx);
-                if (ta != t0 + (double)i * h)
+                if (ta != grid_ta)
                     it->g_cached = false; /* ta is a breakpoint: the pairs changed */
-                int rc = substep(it, sys, ta, bp, y);
-                if (rc)
+                if (substep(it, sys, ta, bp, y))
                     return SPURDYN_ERR_NUMERIC;
                 ta = bp;
             }
@@ -304,13 +335,42 @@ spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_
         }
         if (sys->segment)
             sys->segment(ta, tb, y, sys->ctx);
-        if (ta != t0 + (double)i * h)
+        if (ta != grid_ta)
             it->g_cached = false;
-        int rc = substep(it, sys, ta, tb, y);
-        if (rc)
-            return SPURDYN_ERR_NUMERIC;
+    }
+    if (substep(it, sys, ta, tb, y))
+        return SPURDYN_ERR_NUMERIC;
+    it->i++;
+    return SPURDYN_OK;
+}
+
+const double *spurdyn_integrator_start_events(const spurdyn_integrator *it)
+{
+    return it->g_cached ? it->g1 : NULL;
+}
+
+void spurdyn_integrator_accept(spurdyn_integrator *it, const double *g1, int nevents)
+{
+    memcpy(it->g1, g1, sizeof(double) * (size_t)nevents);
+    it->g_cached = true;
+    it->stats.rhs_evaluations += 4;
+    it->stats.steps++;
+    it->i++;
+}
+
+spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_ode_system *sys,
+                                          double t0, double t1, long nsteps, double *y,
+                                          spurdyn_step_observer observer, void *observer_ctx)
+{
+    if (!y)
+        return SPURDYN_ERR_INVALID_ARG;
+    spurdyn_status st = spurdyn_integrator_begin(it, sys, t0, t1, nsteps);
+    double ta, tb;
+    while (!st && spurdyn_integrator_prepare(it, sys, y, &ta, &tb) >= 0) {
+        if ((st = spurdyn_integrator_take(it, sys, y)))
+            break;
         if (observer && observer(tb, y, observer_ctx))
             break;
     }
-    return SPURDYN_OK;
+    return st;
 }
