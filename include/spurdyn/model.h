@@ -184,6 +184,29 @@ void spurdyn_model_run_start(spurdyn_model_run *run, double t);
 /* The right-hand side, reentrant and allocation-free (ctx: spurdyn_model_run). */
 int spurdyn_model_rhs(double t, const double *y, double *dydt, void *ctx);
 
+/* The constants the fast right-hand side of a run reads, as plain data for
+ * lane kernels that evaluate several runs at once (spurdyn_batch). The
+ * kernel must repeat rhs_fast's arithmetic operation for operation. */
+typedef struct spurdyn_model_lane {
+    double rb1, rb2, inv_T_m, roll_speed, c_over_k, backlash, c_mesh;
+    double shaft_stiffness[2], c_t[2], bearing_stiffness[2], c_b[2];
+    double inv_I[4], inv_m[2], torque, load_torque;
+    double roll_A, base_pitch;                        /* the path's start and p_b [m] */
+    double relief_length, relief_from_E, relief_to_A; /* L, roll_E - L, roll_A + L [m] */
+    int relief_power;                                 /* 1 linear, 2 parabolic */
+    int pairs;                                        /* the model's most pairs in mesh */
+} spurdyn_model_lane;
+
+void spurdyn_model_lane_get(const spurdyn_model *m, spurdyn_model_lane *out);
+/* Whether the run's right-hand side takes the fast path on the grid (a
+ * grid cache, energy stiffness, no eccentricity or pit, RMS or RMS and
+ * integer harmonics): only then can a lane kernel stand in for it. */
+bool spurdyn_model_run_fast(const spurdyn_model_run *run);
+/* Row layout of the grid cache (spurdyn_model_run_cache): per row (2N + 1
+ * rows) SPURDYN_CACHE_PAIRS slots of SPURDYN_CACHE_STRIDE values: k,
+ * dk/ds, then the relief branches (value, slope at E; value, slope at A). */
+enum { SPURDYN_CACHE_PAIRS = 8, SPURDYN_CACHE_STRIDE = 6 };
+
 typedef struct spurdyn_model_output {
     double accel[2];  /* yddot_1, yddot_2 [m/s^2] */
     double dte;       /* delta = r_b1 phi_1 - r_b2 phi_2 + y_2 - y_1 [m] */

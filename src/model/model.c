@@ -7,9 +7,9 @@
 
 #include "spurdyn/model.h"
 
-#define MAX_PAIRS    8
+#define MAX_PAIRS    SPURDYN_CACHE_PAIRS
 #define MAX_BREAKS   24
-#define CACHE_STRIDE 6 /* k, dk/ds, relief branch E (value, slope), branch A */
+#define CACHE_STRIDE SPURDYN_CACHE_STRIDE /* k, dk/ds, relief branch E (value, slope), branch A */
 
 struct spurdyn_model {
     const spurdyn_contact *contact;
@@ -841,6 +841,41 @@ static __attribute__((noinline)) int rhs_general(spurdyn_model_run *run, double 
         a[4] = sep;
     }
     return 0;
+}
+
+bool spurdyn_model_run_fast(const spurdyn_model_run *run)
+{
+    return fast_case(run, run->model);
+}
+
+void spurdyn_model_lane_get(const spurdyn_model *m, spurdyn_model_lane *o)
+{
+    memset(o, 0, sizeof *o);
+    o->rb1 = m->rb1;
+    o->rb2 = m->rb2;
+    o->inv_T_m = m->inv_T_m;
+    o->roll_speed = m->rb1 * m->Omega;
+    o->c_over_k = m->c_over_k;
+    o->backlash = m->sys.backlash;
+    o->c_mesh = m->c_mesh;
+    for (int i = 0; i < 2; i++) {
+        o->shaft_stiffness[i] = m->sys.shaft_stiffness[i];
+        o->c_t[i] = m->c_t[i];
+        o->bearing_stiffness[i] = m->sys.bearing_stiffness[i];
+        o->c_b[i] = m->c_b[i];
+        o->inv_m[i] = m->inv_m[i];
+    }
+    for (int i = 0; i < 4; i++)
+        o->inv_I[i] = m->inv_I[i];
+    o->torque = m->torque;
+    o->load_torque = m->load_torque;
+    o->roll_A = m->A;
+    o->base_pitch = m->pb;
+    o->relief_length = m->rview.length;
+    o->relief_from_E = m->rview.roll_E - m->rview.length;
+    o->relief_to_A = m->rview.roll_A + m->rview.length;
+    o->relief_power = m->rview.power;
+    o->pairs = m->np;
 }
 
 int spurdyn_model_rhs(double t, const double *y, double *dydt, void *ctx)

@@ -1,6 +1,8 @@
 /* Transient to steady state, then one measured window. */
 #include "spurdyn/simulate.h"
 
+#include "job.h"
+
 #include <gsl/gsl_eigen.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
@@ -97,16 +99,9 @@ size_t spurdyn_sim_record_length(const spurdyn_model *m, const spurdyn_sim_setti
     return (size_t)(z1 * s->steps_per_mesh) * (size_t)s->window_revolutions + 1;
 }
 
-typedef struct window_obs {
-    spurdyn_model_run *run;
-    double t_rec_end;
-    double dmin, dmax, fmax;
-    spurdyn_sim_record *rec;
-} window_obs;
-
-static int observe(double t, const double *y, void *ctx)
+int sim_job_observe(double t, const double *y, void *ctx)
 {
-    window_obs *o = ctx;
+    sim_window_obs *o = ctx;
     spurdyn_model_output out;
     spurdyn_model_sample_at(o->run, t, y, &out);
     o->dmin = fmin(o->dmin, out.dte);
@@ -163,13 +158,10 @@ static bool diverged(const spurdyn_model_run *run, double t, const double *y)
     return !(fabs(out.dte) < 0.01);
 }
 
-/* Integrates [t0, t1] and checks the result; fills res->reason on failure. */
-static spurdyn_status advance(spurdyn_integrator *it, spurdyn_ode_system *sys,
-                              spurdyn_model_run *run, double t0, double t1, long steps, double *y,
-                              spurdyn_step_observer obs, void *obs_ctx, int period,
-                              spurdyn_sim_result *res)
+/* The check after an advance over [t0, t1]; fills res->reason on failure. */
+static spurdyn_status checked(spurdyn_status st, spurdyn_model_run *run, double t0, double t1,
+                              const double *y, int period, spurdyn_sim_result *res)
 {
-    spurdyn_status st = spurdyn_integrator_advance(it, sys, t0, t1, steps, y, obs, obs_ctx);
     if (st == SPURDYN_OK && !diverged(run, t1, y))
         return SPURDYN_OK;
     snprintf(res->reason, sizeof res->reason,
@@ -188,7 +180,7 @@ static void add_stats(const spurdyn_integrator *it, spurdyn_sim_result *res)
     res->event_splits += stats.event_splits;
 }
 
-enum { MAXDIM = SPURDYN_STATE_DIM + 3 + 2 * SPURDYN_MAX_HARMONICS + 5, NHIST = 9 };
+enum { MAXDIM = SIM_MAXDIM, NHIST = SIM_NHIST };
 
 /* ---- hybrid shooting ------------------------------------------------------ */
 
@@ -442,176 +434,244 @@ out:
     return accepted;
 }
 
-spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settings *s,
-                                const double *y0, spurdyn_sim_result *res,
-                                spurdyn_sim_record *record, double *y_end)
+/* The transient's period j->n: the advance over [t, n P]. */
+static void begin_period(sim_job *j)
 {
+    for (size_t i = SPURDYN_STATE_DIM; i < j->run.dim; i++)
+        j->y[i] = 0.0;
+    j->a_t0 = j->t;
+    j->a_t1 = j->n * j->P;
+    j->a_steps = (long)j->s->steps_per_mesh * j->pm;
+    j->observing = false;
+}
+
+spurdyn_status sim_job_start(sim_job *j, const spurdyn_model *m, const spurdyn_sim_settings *s,
+                             const double *y0, spurdyn_sim_result *res, spurdyn_sim_record *record,
+                             double *y_end)
+{
+    memset(j, 0, sizeof *j);
     if (!m || !s || !res)
         return SPURDYN_ERR_INVALID_ARG;
     memset(res, 0, sizeof *res);
+    j->m = m;
+    j->s = s;
+    j->res = res;
+    j->record = record;
+    j->y_end = y_end;
     spurdyn_status st = spurdyn_sim_settings_validate(s, NULL);
     if (st) {
         snprintf(res->reason, sizeof res->reason, "invalid simulation settings");
         return st;
     }
-    spurdyn_model_info info;
-    spurdyn_model_info_get(m, &info);
-    const int pm = info.period_meshes;
-    const double P = pm * info.mesh_period;
-    res->period_meshes = pm;
-    res->mesh_frequency_hz = info.mesh_frequency_hz;
-
-    double y[MAXDIM] = {0};
+    spurdyn_model_info_get(m, &j->info);
+    j->pm = j->info.period_meshes;
+    j->P = j->pm * j->info.mesh_period;
+    res->period_meshes = j->pm;
+    res->mesh_frequency_hz = j->info.mesh_frequency_hz;
     if (y0)
-        memcpy(y, y0, sizeof(double) * SPURDYN_STATE_DIM);
+        memcpy(j->y, y0, sizeof(double) * SPURDYN_STATE_DIM);
     else
-        spurdyn_model_static_state(m, 0.0, y);
+        spurdyn_model_static_state(m, 0.0, j->y);
 
     /* Fixed-step RK4 evaluates on a grid that repeats every mesh period. */
-    double *cache = NULL;
-    spurdyn_integrator *it = NULL;
     if (s->solver.method == SPURDYN_SOLVER_RK4 &&
-        !(cache = malloc(sizeof(double) * spurdyn_model_cache_size(s->steps_per_mesh))))
+        !(j->cache = malloc(sizeof(double) * spurdyn_model_cache_size(s->steps_per_mesh))))
         return SPURDYN_ERR_NOMEM;
 
     /* Transient, period by period, with only the RMS quadrature. */
-    spurdyn_model_run run;
-    spurdyn_model_run_init(&run, m, SPURDYN_AUX_RMS1, 0.0, 0, NULL);
-    if (cache)
-        spurdyn_model_run_cache(&run, s->steps_per_mesh, cache);
-    spurdyn_ode_system sys;
-    spurdyn_model_system(&run, &sys);
-    if ((st = spurdyn_integrator_create(&s->solver, run.dim, &it)))
-        goto done;
-    long max_periods = s->max_mesh_periods / pm;
-    if (max_periods < s->min_periods)
-        max_periods = s->min_periods;
-    double prev[SPURDYN_STATE_DIM] = {0}, prev_rms = 0.0;
-    double t = 0.0;
-    double hist[NHIST][SPURDYN_STATE_DIM]; /* period-boundary states, newest first */
-    int nhist = 0, k_steady = 1, extra = 0;
-    long next_shot = s->shooting_transient;
-    int n;
-    for (n = 1; n <= max_periods; n++) {
-        for (size_t i = SPURDYN_STATE_DIM; i < run.dim; i++)
-            y[i] = 0.0;
-        double t1 = n * P;
-        if ((st = advance(it, &sys, &run, t, t1, (long)s->steps_per_mesh * pm, y, NULL, NULL, n,
-                          res)))
-            goto done;
-        t = t1;
-        double rms = sqrt(y[run.off_rms] / P);
-        if (n > 1) {
-            double change =
-                fmax(fabs(rms - prev_rms) / fmax(rms, 1e-300), state_change(&info, y, prev));
-            res->relative_change = change;
-            if (n >= s->min_periods && change < s->steady_tol) {
-                res->converged = true;
-                break;
-            }
-        }
-        memcpy(prev, y, sizeof prev);
-        prev_rms = rms;
-        memmove(hist[1], hist[0], sizeof hist[0] * (NHIST - 1));
-        memcpy(hist[0], y, sizeof hist[0]);
-        nhist += nhist < NHIST;
-        /* shooting after shooting_transient periods, and again after 4, 16,
-         * 64 ... times as many if it fell back (the transient may show a
-         * period-k response only later) */
-        if (s->shooting && n == next_shot) {
-            next_shot *= 4;
-            shoot_ctx sc = {.it = it,
-                            .sys = &sys,
-                            .run = &run,
-                            .info = &info,
-                            .t0 = t,
-                            .P = P,
-                            .steps = (long)s->steps_per_mesh * pm,
-                            .tol = s->steady_tol};
-            double x[SPURDYN_STATE_DIM];
-            res->shooting_attempts++;
-            if (shoot(&sc, hist, nhist, x, &k_steady, res)) {
-                res->shooting = SPURDYN_SHOOTING_ACCEPTED;
-                memcpy(y, x, sizeof x);
-                extra = 2 * k_steady; /* the check periods */
-                t += extra * P;
-                res->converged = true;
-                break;
-            }
-            res->shooting = SPURDYN_SHOOTING_FELL_BACK;
-            k_steady = 1;
-        }
-    }
-    res->periods = n > max_periods ? (int)max_periods : n + extra;
+    spurdyn_model_run_init(&j->run, m, SPURDYN_AUX_RMS1, 0.0, 0, NULL);
+    if (j->cache)
+        spurdyn_model_run_cache(&j->run, s->steps_per_mesh, j->cache);
+    spurdyn_model_system(&j->run, &j->sys);
+    if ((st = spurdyn_integrator_create(&s->solver, j->run.dim, &j->it)))
+        return st;
+    j->max_periods = s->max_mesh_periods / j->pm;
+    if (j->max_periods < s->min_periods)
+        j->max_periods = s->min_periods;
+    j->k_steady = 1;
+    j->next_shot = s->shooting_transient;
+    j->n = 1;
+    j->phase = SIM_TRANSIENT;
+    begin_period(j);
+    return SPURDYN_OK;
+}
+
+/* The measured window: whole steady periods covering a pinion revolution. */
+static spurdyn_status begin_window(sim_job *j)
+{
+    const spurdyn_sim_settings *s = j->s;
+    spurdyn_sim_result *res = j->res;
+    const int n = j->n;
+    res->periods = n > j->max_periods ? (int)j->max_periods : n + j->extra;
     if (!res->converged)
         snprintf(res->reason, sizeof res->reason,
                  "no steady state within %ld mesh periods: the last period-to-period change "
                  "was %.3g (tolerance %.3g)",
                  s->max_mesh_periods, res->relative_change, s->steady_tol);
-    add_stats(it, res);
-    spurdyn_integrator_destroy(it);
-    it = NULL;
+    add_stats(j->it, res);
+    spurdyn_integrator_destroy(j->it);
+    j->it = NULL;
 
-    /* The measured window: whole steady periods covering a pinion revolution. */
-    const int z1 = (int)lround(info.revolution_period / info.mesh_period);
-    const int steady_meshes = k_steady * pm; /* a period-k orbit repeats every k periods */
+    const int z1 = (int)lround(j->info.revolution_period / j->info.mesh_period);
+    const int steady_meshes = j->k_steady * j->pm; /* a period-k orbit repeats every k periods */
     res->period_meshes = steady_meshes;
     int win_meshes = steady_meshes;
-    while (win_meshes < z1 * s->window_revolutions && !(s->one_period_window && !record))
+    while (win_meshes < z1 * s->window_revolutions && !(s->one_period_window && !j->record))
         win_meshes += steady_meshes;
-    const double L = win_meshes * info.mesh_period;
+    j->L = win_meshes * j->info.mesh_period;
     double harm[SPURDYN_MAX_HARMONICS];
     for (int k = 0; k < s->nharmonics; k++)
         harm[k] = k + 1;
     unsigned aux = SPURDYN_AUX_RMS | SPURDYN_AUX_HARMONICS | (s->energy ? SPURDYN_AUX_ENERGY : 0);
-    spurdyn_model_run_init(&run, m, aux, 2.0 * M_PI / info.mesh_period, s->nharmonics, harm);
-    if (cache)
-        spurdyn_model_run_cache(&run, s->steps_per_mesh, cache);
-    spurdyn_model_system(&run, &sys);
-    if ((st = spurdyn_integrator_create(&s->solver, run.dim, &it)))
-        goto done;
-    for (size_t i = SPURDYN_STATE_DIM; i < run.dim; i++)
-        y[i] = 0.0;
-    spurdyn_model_run_start(&run, t);
-    window_obs obs = {.run = &run,
-                      .t_rec_end = t + s->window_revolutions * info.revolution_period,
-                      .dmin = INFINITY,
-                      .dmax = -INFINITY,
-                      .fmax = -INFINITY,
-                      .rec = record};
-    if (record)
-        record->n = 0;
-    observe(t, y, &obs);
-    if ((st = advance(it, &sys, &run, t, t + L, (long)s->steps_per_mesh * win_meshes, y, observe,
-                      &obs, n, res)))
-        goto done;
-    add_stats(it, res);
+    spurdyn_model_run_init(&j->run, j->m, aux, 2.0 * M_PI / j->info.mesh_period, s->nharmonics,
+                           harm);
+    if (j->cache)
+        spurdyn_model_run_cache(&j->run, s->steps_per_mesh, j->cache);
+    spurdyn_model_system(&j->run, &j->sys);
+    spurdyn_status st = spurdyn_integrator_create(&s->solver, j->run.dim, &j->it);
+    if (st)
+        return st;
+    for (size_t i = SPURDYN_STATE_DIM; i < j->run.dim; i++)
+        j->y[i] = 0.0;
+    const double t = j->t;
+    spurdyn_model_run_start(&j->run, t);
+    j->obs = (sim_window_obs){.run = &j->run,
+                              .t_rec_end = t + s->window_revolutions * j->info.revolution_period,
+                              .dmin = INFINITY,
+                              .dmax = -INFINITY,
+                              .fmax = -INFINITY,
+                              .rec = j->record};
+    if (j->record)
+        j->record->n = 0;
+    sim_job_observe(t, j->y, &j->obs);
+    j->a_t0 = t;
+    j->a_t1 = t + j->L;
+    j->a_steps = (long)s->steps_per_mesh * win_meshes;
+    j->observing = true;
+    j->phase = SIM_WINDOW;
+    return SPURDYN_OK;
+}
 
+/* The transient's period n is integrated: steady test, shooting. */
+static spurdyn_status transient_period_done(sim_job *j)
+{
+    const spurdyn_sim_settings *s = j->s;
+    spurdyn_sim_result *res = j->res;
+    const int n = j->n;
+    double *y = j->y;
+    j->t = j->a_t1;
+    double rms = sqrt(y[j->run.off_rms] / j->P);
+    if (n > 1) {
+        double change =
+            fmax(fabs(rms - j->prev_rms) / fmax(rms, 1e-300), state_change(&j->info, y, j->prev));
+        res->relative_change = change;
+        if (n >= s->min_periods && change < s->steady_tol) {
+            res->converged = true;
+            return begin_window(j);
+        }
+    }
+    memcpy(j->prev, y, sizeof j->prev);
+    j->prev_rms = rms;
+    memmove(j->hist[1], j->hist[0], sizeof j->hist[0] * (NHIST - 1));
+    memcpy(j->hist[0], y, sizeof j->hist[0]);
+    j->nhist += j->nhist < NHIST;
+    /* shooting after shooting_transient periods, and again after 4, 16,
+     * 64 ... times as many if it fell back (the transient may show a
+     * period-k response only later) */
+    if (s->shooting && n == j->next_shot) {
+        j->next_shot *= 4;
+        shoot_ctx sc = {.it = j->it,
+                        .sys = &j->sys,
+                        .run = &j->run,
+                        .info = &j->info,
+                        .t0 = j->t,
+                        .P = j->P,
+                        .steps = (long)s->steps_per_mesh * j->pm,
+                        .tol = s->steady_tol};
+        double x[SPURDYN_STATE_DIM];
+        res->shooting_attempts++;
+        if (shoot(&sc, j->hist, j->nhist, x, &j->k_steady, res)) {
+            res->shooting = SPURDYN_SHOOTING_ACCEPTED;
+            memcpy(y, x, sizeof x);
+            j->extra = 2 * j->k_steady; /* the check periods */
+            j->t += j->extra * j->P;
+            res->converged = true;
+            return begin_window(j);
+        }
+        res->shooting = SPURDYN_SHOOTING_FELL_BACK;
+        j->k_steady = 1;
+    }
+    if (++j->n > j->max_periods)
+        return begin_window(j);
+    begin_period(j);
+    return SPURDYN_OK;
+}
+
+/* The window is integrated: the measures. */
+static void window_done(sim_job *j)
+{
+    const spurdyn_sim_settings *s = j->s;
+    spurdyn_sim_result *res = j->res;
+    spurdyn_sim_record *record = j->record;
+    const double L = j->L;
+    const double *y = j->y;
+    const sim_window_obs *obs = &j->obs;
+    add_stats(j->it, res);
     res->window = L;
-    res->rms_accel[0] = sqrt(y[run.off_rms] / L);
-    res->rms_accel[1] = sqrt(y[run.off_rms + 1] / L);
-    res->contact_loss_fraction = y[run.off_rms + 2] / L;
+    res->rms_accel[0] = sqrt(y[j->run.off_rms] / L);
+    res->rms_accel[1] = sqrt(y[j->run.off_rms + 1] / L);
+    res->contact_loss_fraction = y[j->run.off_rms + 2] / L;
     res->nharmonics = s->nharmonics;
     for (int k = 0; k < s->nharmonics; k++)
         res->mesh_harmonics[k] =
-            2.0 / L * hypot(y[run.off_harm + 2 * k], y[run.off_harm + 2 * k + 1]);
-    res->ppdte = obs.dmax - obs.dmin;
-    res->max_force = obs.fmax;
-    res->dynamic_factor = obs.fmax / info.static_force;
+            2.0 / L * hypot(y[j->run.off_harm + 2 * k], y[j->run.off_harm + 2 * k + 1]);
+    res->ppdte = obs->dmax - obs->dmin;
+    res->max_force = obs->fmax;
+    res->dynamic_factor = obs->fmax / j->info.static_force;
     if (s->energy)
         for (int k = 0; k < 5; k++)
-            res->work[k] = y[run.off_energy + k];
-    res->mean_dte = 0.5 * (obs.dmax + obs.dmin);
+            res->work[k] = y[j->run.off_energy + k];
+    res->mean_dte = 0.5 * (obs->dmax + obs->dmin);
     if (record && record->n > 1) {
         double acc = 0.0;
         for (size_t i = 0; i + 1 < record->n; i++)
             acc += 0.5 * (record->dte[i] + record->dte[i + 1]) * (record->t[i + 1] - record->t[i]);
         res->mean_dte = acc / (record->t[record->n - 1] - record->t[0]);
     }
-    if (y_end)
-        memcpy(y_end, y, sizeof(double) * SPURDYN_STATE_DIM);
-done:
-    spurdyn_integrator_destroy(it);
-    free(cache);
+    if (j->y_end)
+        memcpy(j->y_end, y, sizeof(double) * SPURDYN_STATE_DIM);
+    j->phase = SIM_DONE;
+}
+
+spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st)
+{
+    if ((st = checked(st, &j->run, j->a_t0, j->a_t1, j->y, j->n, j->res)))
+        return st;
+    if (j->phase == SIM_TRANSIENT)
+        return transient_period_done(j);
+    window_done(j);
+    return SPURDYN_OK;
+}
+
+void sim_job_free(sim_job *j)
+{
+    spurdyn_integrator_destroy(j->it);
+    free(j->cache);
+    j->it = NULL;
+    j->cache = NULL;
+}
+
+spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settings *s,
+                                const double *y0, spurdyn_sim_result *res,
+                                spurdyn_sim_record *record, double *y_end)
+{
+    sim_job j;
+    spurdyn_status st = sim_job_start(&j, m, s, y0, res, record, y_end);
+    while (!st && j.phase != SIM_DONE) {
+        st = spurdyn_integrator_advance(j.it, &j.sys, j.a_t0, j.a_t1, j.a_steps, j.y,
+                                        j.observing ? sim_job_observe : NULL, &j.obs);
+        st = sim_job_advanced(&j, st);
+    }
+    sim_job_free(&j);
     return st;
 }

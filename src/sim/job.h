@@ -1,0 +1,64 @@
+/* One steady-state simulation as a sequence of integrator advances (private
+ * to the sim module): spurdyn_simulate drives a job with the scalar
+ * integrator, spurdyn_batch drives up to eight in lockstep lanes. Between
+ * advances the job decides (steady test, shooting, the window) exactly as
+ * for either driver, so both give the same numbers. */
+#ifndef SPURDYN_SIM_JOB_H
+#define SPURDYN_SIM_JOB_H
+
+#include "spurdyn/simulate.h"
+
+enum {
+    SIM_MAXDIM = SPURDYN_STATE_DIM + 3 + 2 * SPURDYN_MAX_HARMONICS + 5,
+    SIM_NHIST = 9,
+};
+
+typedef struct sim_window_obs {
+    spurdyn_model_run *run;
+    double t_rec_end;
+    double dmin, dmax, fmax;
+    spurdyn_sim_record *rec;
+} sim_window_obs;
+
+typedef enum sim_phase { SIM_TRANSIENT, SIM_WINDOW, SIM_DONE } sim_phase;
+
+typedef struct sim_job {
+    const spurdyn_model *m;
+    const spurdyn_sim_settings *s;
+    spurdyn_sim_result *res;
+    spurdyn_sim_record *record;
+    double *y_end;
+    spurdyn_model_info info;
+    int pm;   /* mesh periods per steady period */
+    double P; /* steady period [s] */
+    double y[SIM_MAXDIM];
+    double *cache;
+    spurdyn_integrator *it;
+    spurdyn_model_run run;
+    spurdyn_ode_system sys;
+    sim_phase phase;
+    /* transient */
+    long max_periods, next_shot;
+    int n, nhist, k_steady, extra;
+    double prev[SPURDYN_STATE_DIM], prev_rms, t;
+    double hist[SIM_NHIST][SPURDYN_STATE_DIM]; /* period-boundary states, newest first */
+    /* the advance to run next: [a_t0, a_t1] in a_steps grid steps */
+    double a_t0, a_t1;
+    long a_steps;
+    bool observing; /* the window: sim_job_observe after every grid step */
+    sim_window_obs obs;
+    double L; /* window length [s] */
+} sim_job;
+
+/* Sets the job up from y0 (NULL: static equilibrium) and its first advance. */
+spurdyn_status sim_job_start(sim_job *j, const spurdyn_model *m, const spurdyn_sim_settings *s,
+                             const double *y0, spurdyn_sim_result *res, spurdyn_sim_record *record,
+                             double *y_end);
+/* After the advance (st: the integrator's status): the next advance, or
+ * phase SIM_DONE with the results filled in. */
+spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st);
+void sim_job_free(sim_job *j);
+/* The window's observer (ctx: sim_window_obs). */
+int sim_job_observe(double t, const double *y, void *ctx);
+
+#endif

@@ -1,0 +1,71 @@
+/* Lane kernels of spurdyn_batch (private to the sim module): one fixed-step
+ * RK4 step of the gear model's fast right-hand side for up to LANES_MAX
+ * designs at once, structure of arrays (every quantity is an array over the
+ * lanes, so each loop over l is one vector operation).
+ *
+ * Each kernel repeats, for every lane, the scalar path's arithmetic
+ * operation for operation and in the same order (rhs_fast, motion and
+ * events in src/model/model.c, rk4_impl in src/solver/integrator.c) and is
+ * compiled with -ffp-contract=off, so a lane's numbers are the scalar
+ * path's bit for bit; tests/test_batch.c checks that. Whatever the kernel
+ * cannot repeat exactly (a stage off the grid) it flags, and the driver
+ * takes that lane's step with the scalar code. */
+#ifndef SPURDYN_SIM_LANES_H
+#define SPURDYN_SIM_LANES_H
+
+#include "spurdyn/model.h"
+
+enum {
+    LANES_MAX = 8,
+    LANE_PAIRS = 4,  /* slots a lane supports (contact ratio below 4) */
+    LANE_FIELDS = 5, /* k, relief E value and slope, relief A value and slope */
+    LANE_ROW = LANE_PAIRS * LANE_FIELDS * LANES_MAX, /* doubles per grid row */
+    LANE_DIM = SPURDYN_STATE_DIM + 3 + 2 * SPURDYN_MAX_HARMONICS,
+};
+
+typedef double lane_vec[LANES_MAX];
+
+typedef struct lane_pack {
+    int n;               /* grid rows - 1 (2 steps_per_mesh) */
+    int nharm;           /* harmonics of the window's quadratures */
+    int dim;             /* state components to step: 13, or the window's 15 + 2 nharm */
+    int window;          /* nonzero: the window's quadratures (RMS x 3, harmonics) */
+    int lead;            /* a busy lane: its grid row is every lane's */
+    const double *cache; /* (n + 1) rows of LANE_ROW: [row][slot][field][lane] */
+    const double *trig;  /* (n + 1) x (cos, sin) of the mesh frequency on the grid */
+    /* the designs' constants */
+    lane_vec rb1, rb2, inv_T_m, roll_speed, c_over_k, backlash, c_mesh;
+    lane_vec kt0, kt1, ct0, ct1, kb0, kb1, cb0, cb1;
+    lane_vec inv_I0, inv_I1, inv_I2, inv_I3, inv_m0, inv_m1, torque, load_torque;
+    lane_vec roll_A, base_pitch, relief_length, relief_from_E, relief_to_A, relief_power;
+    lane_vec np; /* the model's most pairs: events 0 .. np - 1, backlash after */
+    /* the segment each lane's step lies in */
+    lane_vec cycle, pairs;
+    double offset[LANE_PAIRS][LANES_MAX], rw0[LANE_PAIRS][LANES_MAX], rw1[LANE_PAIRS][LANES_MAX];
+    /* the step [ta, tb], h = tb - ta */
+    lane_vec ta, tb, h;
+    double y[LANE_DIM][LANES_MAX], trial[LANE_DIM][LANES_MAX];
+    double k1[LANE_DIM][LANES_MAX], k2[LANE_DIM][LANES_MAX], k3[LANE_DIM][LANES_MAX];
+    double k4[LANE_DIM][LANES_MAX], tmp[LANE_DIM][LANES_MAX];
+    /* events at (ta, y) and (tb, trial): slots 0 .. LANE_PAIRS - 1, then backlash */
+    double g0[LANE_PAIRS + 1][LANES_MAX], g1[LANE_PAIRS + 1][LANES_MAX];
+    lane_vec offgrid; /* nonzero: a stage left the grid or the lead's row */
+    lane_vec commit;  /* set by the driver: y = trial for these lanes */
+    /* outputs at (tb, y) for the window's observer */
+    lane_vec dte, force, out_offgrid;
+} lane_pack;
+
+typedef struct lane_kernel {
+    int lanes;
+    const char *name;
+    void (*step)(lane_pack *p);   /* trial, g0, g1, offgrid from y over [ta, tb] */
+    void (*commit)(lane_pack *p); /* y = trial where commit */
+    void (*output)(lane_pack *p); /* dte, force, out_offgrid at (tb, y) */
+} lane_kernel;
+
+/* The kernels built for this machine's instruction sets (NULL if not). */
+const lane_kernel *spurdyn_lanes_generic(void);
+const lane_kernel *spurdyn_lanes_avx2(void);
+const lane_kernel *spurdyn_lanes_avx512(void);
+
+#endif
