@@ -12,6 +12,7 @@ spurdyn_sources = files(
   'model/model.c',
   'solver/integrator.c',
   'sim/simulate.c',
+  'sim/batch.c',
   'signal/signal.c',
   'nonlinear/nonlinear.c',
   'optim/optim.c',
@@ -21,9 +22,27 @@ spurdyn_sources = files(
 
 spurdyn_lib_deps = [m_dep, gsl_dep, inih_dep, fftw_dep, nlopt_dep, ipopt_dep, openmp_dep]
 
+# The lane kernels (src/sim/lanes_impl.h), one library per instruction set,
+# without fused multiply-adds so that each lane rounds as the scalar path
+# does; spurdyn_batch picks one at run time (__builtin_cpu_supports).
+lane_args = ['-ffp-contract=off', '-Wno-psabi']
+lane_libs = [static_library('spurdyn_lanes_generic', 'sim/lanes_generic.c',
+  include_directories : [inc], c_args : lane_args)]
+batch_args = []
+if host_machine.cpu_family() == 'x86_64'
+  lane_libs += static_library('spurdyn_lanes_avx2', 'sim/lanes_avx2.c',
+    include_directories : [inc], c_args : lane_args + ['-mavx2'])
+  lane_libs += static_library('spurdyn_lanes_avx512', 'sim/lanes_avx512.c',
+    include_directories : [inc],
+    c_args : lane_args + ['-mavx512f', '-mavx512dq', '-mprefer-vector-width=512'])
+  batch_args += ['-DSPURDYN_HAVE_X86_LANES']
+endif
+
 spurdyn_lib = static_library('spurdyn', spurdyn_sources,
   include_directories : [inc, version_inc],
-  dependencies : spurdyn_lib_deps)
+  dependencies : spurdyn_lib_deps,
+  c_args : batch_args,
+  link_whole : lane_libs)
 
 spurdyn_dep = declare_dependency(link_with : spurdyn_lib,
   include_directories : [inc, version_inc, include_directories('.')],

@@ -115,6 +115,42 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
                                 const double *y0, spurdyn_sim_result *result,
                                 spurdyn_sim_record *record, double *y_end);
 
+/* ---- lane-batched evaluation ----------------------------------------------
+ * A batch engine steps up to 8 designs at once through the same fixed-step
+ * RK4 grid, one design per vector lane (structure of arrays); a lane whose
+ * design finishes takes the next one. Every lane repeats the scalar path's
+ * arithmetic: each result is bit for bit spurdyn_simulate's. Steps the lane
+ * kernel cannot take as one plain step (breakpoints inside, a located event,
+ * a stage off the grid) are taken by the scalar code for that lane; designs
+ * it cannot take at all (pit, eccentricity, ISO or constant stiffness, the
+ * energy balance, the adaptive method, a contact ratio of 4 or more) run
+ * the scalar path whole. One engine per thread. */
+typedef struct spurdyn_batch spurdyn_batch;
+
+/* lanes: 0 = the widest kernel this machine runs (8 with AVX-512, else 4),
+ * 4 or 8 (SPURDYN_ERR_UNSUPPORTED if the machine lacks the vector unit), or
+ * 1 = the scalar path only (the reference). */
+spurdyn_status spurdyn_batch_create(const spurdyn_sim_settings *s, int lanes, spurdyn_batch **out);
+void spurdyn_batch_destroy(spurdyn_batch *b);
+int spurdyn_batch_lanes(const spurdyn_batch *b);
+const char *spurdyn_batch_kernel(const spurdyn_batch *b); /* "scalar", "avx2", ... */
+
+/* Runs each model from its static equilibrium with the engine's settings:
+ * results[i] and status[i] (may be NULL) are what spurdyn_simulate(models[i],
+ * s, NULL, results + i, NULL, NULL) gives. Returns the first failing status
+ * (SPURDYN_OK if none); every design is run regardless. */
+spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
+                                      const spurdyn_model *const *models,
+                                      spurdyn_sim_result *results, spurdyn_status *status);
+
+typedef struct spurdyn_batch_stats {
+    long designs, scalar_designs; /* designs run; of them on the scalar path whole */
+    long lane_steps;              /* grid steps taken in lanes */
+    long vector_steps;            /* of them computed by the lane kernel */
+} spurdyn_batch_stats;
+
+void spurdyn_batch_stats_get(const spurdyn_batch *b, spurdyn_batch_stats *st);
+
 #ifdef __cplusplus
 }
 #endif

@@ -31,6 +31,8 @@ typedef struct lane_pack {
     int dim;             /* state components to step: 13, or the window's 15 + 2 nharm */
     int window;          /* nonzero: the window's quadratures (RMS x 3, harmonics) */
     int lead;            /* a busy lane: its grid row is every lane's */
+    int jmax;            /* slots in use: the most pairs of any plain lane's segment */
+    int need_g0;         /* nonzero: some lane has no cached events at ta (compute g0) */
     const double *cache; /* (n + 1) rows of LANE_ROW: [row][slot][field][lane] */
     const double *trig;  /* (n + 1) x (cos, sin) of the mesh frequency on the grid */
     /* the designs' constants */

@@ -1,6 +1,6 @@
 /* The lane kernels' body, included once per instruction set with LANES (4
- * or 8) and KERNEL_NAME defined. Every loop over l runs over the lanes; the
- * statements inside repeat the scalar path's (src/model/model.c rhs_fast,
+ * or 8) and KERNEL_NAME defined. Every vector operation acts on the lanes;
+ * the statements repeat the scalar path's (src/model/model.c rhs_fast,
  * motion, events; src/solver/integrator.c rk4_impl) in the same order.
  * Built with -ffp-contract=off: no fused multiply-adds, so each operation
  * rounds as the scalar one does. */
@@ -8,175 +8,211 @@
 
 #include "lanes.h"
 
-#define FOR_LANES for (int l = 0; l < LANES; l++)
+/* One value per lane: gcc's vector extensions, elementwise IEEE
+ * arithmetic (no contraction under -ffp-contract=off). */
+typedef double vd __attribute__((vector_size(8 * LANES), aligned(8)));
+typedef long long vm __attribute__((vector_size(8 * LANES), aligned(8)));
 
-/* The grid row of the lead lane at times t; lanes off it are flagged. */
-static inline int grid_row(const lane_pack *p, const double *t, double *off)
+#define V(a) (*(const vd *)(a)) /* a lane_vec (or a row of one) as a vector */
+#define W(a) (*(vd *)(a))
+
+static inline vd sel(vm m, vd a, vd b) /* m ? a : b */
 {
-    int iq[LANES];
-    FOR_LANES
-    {
-        const double f = t[l] * p->inv_T_m[l] - p->cycle[l];
-        const double q = f * p->n;
-        iq[l] = (int)(q + 0.5);
-        const int ok = iq[l] >= 0 && iq[l] <= p->n && fabs(q - iq[l]) < 1e-7;
-        off[l] = ok ? off[l] : 1.0;
-    }
-    int row = iq[p->lead];
-    row = row < 0 ? 0 : (row > p->n ? p->n : row);
-    FOR_LANES off[l] = iq[l] == row ? off[l] : 1.0;
-    return row;
+    return (vd)(((vm)a & m) | ((vm)b & ~m));
 }
 
-/* The mesh force at (t, y) from the cache row: rhs_fast's loop over pairs
- * and its back-flank term. contact: pairs in drive contact, -1 back side. */
-static inline void mesh_force(const lane_pack *p, const double *row, double (*y)[LANES_MAX],
-                              double *F, double *contact)
+static inline vd splat(double x)
 {
-    double delta[LANES], delta_dot[LANES], ksum[LANES];
-    FOR_LANES
-    {
-        delta[l] = p->rb1[l] * y[1][l] - p->rb2[l] * y[2][l] + y[5][l] - y[4][l];
-        delta_dot[l] = p->rb1[l] * y[7][l] - p->rb2[l] * y[8][l] + y[11][l] - y[10][l];
-        F[l] = 0.0;
-        ksum[l] = 0.0;
-        contact[l] = 0.0;
-    }
+    return (vd){0} + x;
+}
+
+static inline vd vfabs(vd x)
+{
+    return (vd)((vm)x & ((vm){0} + 0x7fffffffffffffffLL));
+}
+
+/* The designs' constants as vectors, loaded once per step so that they
+ * stay in registers (the state arrays are locals: nothing aliases them). */
+typedef struct consts {
+    vd rb1, rb2, inv_T_m, roll_speed, c_over_k, backlash, c_mesh;
+    vd kt0, kt1, ct0, ct1, kb0, kb1, cb0, cb1;
+    vd inv_I0, inv_I1, inv_I2, inv_I3, inv_m0, inv_m1, torque, load_torque;
+    vd cycle, pairs;
+    vd rw0[LANE_PAIRS], rw1[LANE_PAIRS], offset[LANE_PAIRS];
+} consts;
+
+static inline void load_consts(const lane_pack *p, consts *c)
+{
+#define L(x) c->x = V(p->x)
+    L(rb1), L(rb2), L(inv_T_m), L(roll_speed), L(c_over_k), L(backlash), L(c_mesh);
+    L(kt0), L(kt1), L(ct0), L(ct1), L(kb0), L(kb1), L(cb0), L(cb1);
+    L(inv_I0), L(inv_I1), L(inv_I2), L(inv_I3), L(inv_m0), L(inv_m1), L(torque), L(load_torque);
+    L(cycle), L(pairs);
+#undef L
     for (int j = 0; j < LANE_PAIRS; j++) {
-        const double *c = row + j * LANE_FIELDS * LANES_MAX;
-        FOR_LANES
-        {
-            const double k = c[l];
-            const double e = p->rw0[j][l] * c[LANES_MAX + l] + p->rw1[j][l] * c[3 * LANES_MAX + l] +
-                             p->offset[j][l];
-            const double edot =
-                (p->rw0[j][l] * c[2 * LANES_MAX + l] + p->rw1[j][l] * c[4 * LANES_MAX + l]) *
-                p->roll_speed[l];
-            const double g = delta[l] - e;
-            const int in = j < p->pairs[l];
-            ksum[l] += in ? k : 0.0;
-            const double Fj = k * (g + p->c_over_k[l] * (delta_dot[l] - edot));
-            const int take = in && g > 0.0 && Fj > 0.0;
-            F[l] += take ? Fj : 0.0;
-            contact[l] += take ? 1.0 : 0.0;
-        }
-    }
-    FOR_LANES
-    {
-        const double Fb = ksum[l] * (delta[l] + p->backlash[l]) + p->c_mesh[l] * delta_dot[l];
-        const int back = delta[l] < -p->backlash[l] && Fb < 0.0;
-        F[l] += back ? Fb : 0.0;
-        contact[l] = back ? -1.0 : contact[l];
+        c->rw0[j] = V(p->rw0[j]);
+        c->rw1[j] = V(p->rw1[j]);
+        c->offset[j] = V(p->offset[j]);
     }
 }
 
-/* dydt at stage times t from y (motion() and the quadratures of rhs_fast). */
-static inline void rhs(lane_pack *p, const double *t, double (*y)[LANES_MAX],
-                       double (*dy)[LANES_MAX])
+/* The grid row of the lead lane at times t (rhs_fast's test); lanes off the
+ * grid or on another row get *off set. */
+static inline int grid_row(const lane_pack *p, const consts *c, vd t, vd *off)
 {
-    double F[LANES], contact[LANES];
-    const int row = grid_row(p, t, p->offgrid);
-    mesh_force(p, p->cache + (size_t)row * LANE_ROW, y, F, contact);
-    FOR_LANES
-    {
-        const double tw1 = p->kt0[l] * (y[0][l] - y[1][l]) + p->ct0[l] * (y[6][l] - y[7][l]);
-        const double tw2 = p->kt1[l] * (y[2][l] - y[3][l]) + p->ct1[l] * (y[8][l] - y[9][l]);
-        for (int i = 0; i < 6; i++)
-            dy[i][l] = y[6 + i][l];
-        dy[6][l] = (p->torque[l] - tw1) * p->inv_I0[l];
-        dy[7][l] = (tw1 - F[l] * p->rb1[l]) * p->inv_I1[l];
-        dy[8][l] = (F[l] * p->rb2[l] - tw2) * p->inv_I2[l];
-        dy[9][l] = (tw2 - p->load_torque[l]) * p->inv_I3[l];
-        dy[10][l] = (F[l] - p->cb0[l] * y[10][l] - p->kb0[l] * y[4][l]) * p->inv_m0[l];
-        dy[11][l] = (-F[l] - p->cb1[l] * y[11][l] - p->kb1[l] * y[5][l]) * p->inv_m1[l];
-        dy[12][l] = dy[10][l] * dy[10][l];
+    const vd f = t * c->inv_T_m - c->cycle;
+    const vd q = f * splat(p->n);
+    const vm iq = __builtin_convertvector(q + 0.5, vm);
+    const vm ok = (iq >= 0) & (iq <= p->n) & (vfabs(q - __builtin_convertvector(iq, vd)) < 1e-7);
+    long long row = iq[p->lead];
+    row = row < 0 ? 0 : (row > p->n ? p->n : row);
+    *off = sel(ok & (iq == row), *off, splat(1.0));
+    return (int)row;
+}
+
+static inline vd delta_of(const consts *c, const vd *y, int a, int b, int d, int e)
+{
+    return c->rb1 * y[a] - c->rb2 * y[b] + y[d] - y[e];
+}
+
+/* The mesh force at y from the cache row: rhs_fast's loop over the pairs
+ * (a pair's force counts where g > 0 and it is positive) and the back-flank
+ * term. *contact: pairs in drive contact, -1 on the back side. */
+static inline vd mesh_force(const consts *c, int jmax, const double *row, const vd *y, vd *contact)
+{
+    const vd delta = delta_of(c, y, 1, 2, 5, 4);
+    const vd delta_dot = delta_of(c, y, 7, 8, 11, 10);
+    vd F = splat(0.0), ksum = splat(0.0), n = splat(0.0);
+    for (int j = 0; j < jmax; j++) {
+        const double *r = row + j * LANE_FIELDS * LANES_MAX;
+        const vd k = V(r), rw0 = c->rw0[j], rw1 = c->rw1[j];
+        const vd e = rw0 * V(r + LANES_MAX) + rw1 * V(r + 3 * LANES_MAX) + c->offset[j];
+        const vd edot = (rw0 * V(r + 2 * LANES_MAX) + rw1 * V(r + 4 * LANES_MAX)) * c->roll_speed;
+        const vd g = delta - e;
+        const vm in = splat(j) < c->pairs;
+        ksum += sel(in, k, splat(0.0));
+        const vd Fj = k * (g + c->c_over_k * (delta_dot - edot));
+        const vm take = in & (g > 0.0) & (Fj > 0.0);
+        F += sel(take, Fj, splat(0.0));
+        n += sel(take, splat(1.0), splat(0.0));
     }
+    const vd B = c->backlash;
+    const vd Fb = ksum * (delta + B) + c->c_mesh * delta_dot;
+    const vm back = (delta < -B) & (Fb < 0.0);
+    F += sel(back, Fb, splat(0.0));
+    *contact = sel(back, splat(-1.0), n);
+    return F;
+}
+
+/* dydt at stage times t from y: motion() and rhs_fast's quadratures. */
+static inline void rhs(const lane_pack *p, const consts *c, vd t, const vd *y, vd *dy, vd *off)
+{
+    vd contact;
+    const int row = grid_row(p, c, t, off);
+    const vd F = mesh_force(c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
+    const vd tw1 = c->kt0 * (y[0] - y[1]) + c->ct0 * (y[6] - y[7]);
+    const vd tw2 = c->kt1 * (y[2] - y[3]) + c->ct1 * (y[8] - y[9]);
+    for (int i = 0; i < 6; i++)
+        dy[i] = y[6 + i];
+    dy[6] = (c->torque - tw1) * c->inv_I0;
+    dy[7] = (tw1 - F * c->rb1) * c->inv_I1;
+    dy[8] = (F * c->rb2 - tw2) * c->inv_I2;
+    dy[9] = (tw2 - c->load_torque) * c->inv_I3;
+    const vd a1 = (F - c->cb0 * y[10] - c->kb0 * y[4]) * c->inv_m0;
+    const vd a2 = (-F - c->cb1 * y[11] - c->kb1 * y[5]) * c->inv_m1;
+    dy[10] = a1;
+    dy[11] = a2;
+    dy[12] = a1 * a1;
     if (!p->window)
         return;
+    dy[13] = a2 * a2;
+    dy[14] = sel(contact > 0.0, splat(0.0), splat(1.0));
+    /* harmonics(): x cos(k w t), x sin(k w t) by angle addition */
     const double c1 = p->trig[2 * row], s1 = p->trig[2 * row + 1];
-    FOR_LANES
-    {
-        dy[13][l] = dy[11][l] * dy[11][l];
-        dy[14][l] = contact[l] > 0.0 ? 0.0 : 1.0;
-        /* harmonics(): x cos(k w t), x sin(k w t) by angle addition */
-        double c = c1, sn = s1;
-        for (int i = 0; i < p->nharm; i++) {
-            dy[15 + 2 * i][l] = dy[10][l] * c;
-            dy[16 + 2 * i][l] = dy[10][l] * sn;
-            const double cn = c * c1 - sn * s1;
-            sn = sn * c1 + c * s1;
-            c = cn;
-        }
+    double cs = c1, sn = s1;
+    for (int i = 0; i < p->nharm; i++) {
+        dy[15 + 2 * i] = a1 * cs;
+        dy[16 + 2 * i] = a1 * sn;
+        const double cn = cs * c1 - sn * s1;
+        sn = sn * c1 + cs * s1;
+        cs = cn;
     }
 }
 
 /* The event functions at (t, y): events() of model.c. */
-static inline void events(const lane_pack *p, const double *t, double (*y)[LANES_MAX],
+static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y,
                           double (*g)[LANES_MAX])
 {
-    double delta[LANES], f[LANES];
-    FOR_LANES
-    {
-        delta[l] = p->rb1[l] * y[1][l] - p->rb2[l] * y[2][l] + y[5][l] - y[4][l];
-        f[l] = t[l] * p->inv_T_m[l] - p->cycle[l];
+    const vd delta = delta_of(c, y, 1, 2, 5, 4);
+    const vd f = t * c->inv_T_m - c->cycle;
+    const vm p2 = V(p->relief_power) == 2.0;
+    const vd len = V(p->relief_length), from_E = V(p->relief_from_E), to_A = V(p->relief_to_A);
+    for (int j = p->jmax; j < LANE_PAIRS; j++)
+        W(g[j]) = splat(1.0); /* no lane has a pair in these slots */
+    for (int j = 0; j < p->jmax; j++) {
+        /* spurdyn_relief_view_branches() at the slot's roll */
+        const vd roll = V(p->roll_A) + (f + j) * V(p->base_pitch);
+        const vd xE = (roll - from_E) / len;
+        const vd xA = (to_A - roll) / len;
+        const vd bE = sel(p2, xE * xE, xE), bA = sel(p2, xA * xA, xA);
+        const double ecc = 0.0;
+        const vd gj = delta - (c->rw0[j] * bE + c->rw1[j] * bA + c->offset[j] + ecc);
+        W(g[j]) = sel(splat(j) < c->pairs, gj, splat(1.0));
     }
-    for (int j = 0; j < LANE_PAIRS; j++)
-        FOR_LANES
-        {
-            /* spurdyn_relief_view_branches() at the slot's roll */
-            const double roll = p->roll_A[l] + (f[l] + j) * p->base_pitch[l];
-            const double xE = (roll - p->relief_from_E[l]) / p->relief_length[l];
-            const double xA = (p->relief_to_A[l] - roll) / p->relief_length[l];
-            const int p2 = p->relief_power[l] == 2.0;
-            const double bE = p2 ? xE * xE : xE, bA = p2 ? xA * xA : xA;
-            const double ecc = 0.0;
-            const double gj =
-                delta[l] - (p->rw0[j][l] * bE + p->rw1[j][l] * bA + p->offset[j][l] + ecc);
-            g[j][l] = j < p->pairs[l] ? gj : 1.0;
-        }
-    FOR_LANES g[LANE_PAIRS][l] = delta[l] + p->backlash[l];
+    W(g[LANE_PAIRS]) = delta + c->backlash;
 }
 
 static void step(lane_pack *p)
 {
     const int n = p->dim;
-    double t[LANES];
-    FOR_LANES p->offgrid[l] = 0.0;
+    consts c;
+    load_consts(p, &c);
+    vd y[LANE_DIM], k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
+    for (int i = 0; i < n; i++)
+        y[i] = V(p->y[i]);
+    const vd ta = V(p->ta), h = V(p->h);
+    vd off = splat(0.0);
     /* rk4_impl: the stages at ta, ta + h/2 (twice) and ta + h */
-    rhs(p, p->ta, p->y, p->k1);
-    FOR_LANES t[l] = p->ta[l] + 0.5 * p->h[l];
+    rhs(p, &c, ta, y, k1, &off);
+    const vd th = ta + 0.5 * h;
     for (int i = 0; i < n; i++)
-        FOR_LANES p->tmp[i][l] = p->y[i][l] + 0.5 * p->h[l] * p->k1[i][l];
-    rhs(p, t, p->tmp, p->k2);
+        tmp[i] = y[i] + 0.5 * h * k1[i];
+    rhs(p, &c, th, tmp, k2, &off);
     for (int i = 0; i < n; i++)
-        FOR_LANES p->tmp[i][l] = p->y[i][l] + 0.5 * p->h[l] * p->k2[i][l];
-    rhs(p, t, p->tmp, p->k3);
+        tmp[i] = y[i] + 0.5 * h * k2[i];
+    rhs(p, &c, th, tmp, k3, &off);
     for (int i = 0; i < n; i++)
-        FOR_LANES p->tmp[i][l] = p->y[i][l] + p->h[l] * p->k3[i][l];
-    FOR_LANES t[l] = p->ta[l] + p->h[l];
-    rhs(p, t, p->tmp, p->k4);
-    double h6[LANES];
-    FOR_LANES h6[l] = p->h[l] / 6.0;
-    for (int i = 0; i < n; i++)
-        FOR_LANES p->trial[i][l] = p->y[i][l] + h6[l] * (p->k1[i][l] + 2.0 * p->k2[i][l] +
-                                                         2.0 * p->k3[i][l] + p->k4[i][l]);
-    events(p, p->ta, p->y, p->g0);
-    events(p, p->tb, p->trial, p->g1);
+        tmp[i] = y[i] + h * k3[i];
+    rhs(p, &c, ta + h, tmp, k4, &off);
+    const vd h6 = h / 6.0;
+    for (int i = 0; i < n; i++) {
+        tmp[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        W(p->trial[i]) = tmp[i];
+    }
+    W(p->offgrid) = off;
+    if (p->need_g0)
+        events(p, &c, ta, y, p->g0);
+    events(p, &c, V(p->tb), tmp, p->g1);
 }
 
 static void commit(lane_pack *p)
 {
+    const vm m = V(p->commit) != 0.0;
     for (int i = 0; i < p->dim; i++)
-        FOR_LANES p->y[i][l] = p->commit[l] != 0.0 ? p->trial[i][l] : p->y[i][l];
+        W(p->y[i]) = sel(m, V(p->trial[i]), V(p->y[i]));
 }
 
 static void output(lane_pack *p)
 {
-    double contact[LANES];
-    FOR_LANES p->out_offgrid[l] = 0.0;
-    const int row = grid_row(p, p->tb, p->out_offgrid);
-    mesh_force(p, p->cache + (size_t)row * LANE_ROW, p->y, p->force, contact);
-    FOR_LANES p->dte[l] = p->rb1[l] * p->y[1][l] - p->rb2[l] * p->y[2][l] + p->y[5][l] - p->y[4][l];
+    consts c;
+    load_consts(p, &c);
+    vd y[SPURDYN_STATE_DIM], off = splat(0.0), contact;
+    for (int i = 0; i < SPURDYN_STATE_DIM; i++)
+        y[i] = V(p->y[i]);
+    const int row = grid_row(p, &c, V(p->tb), &off);
+    W(p->out_offgrid) = off;
+    W(p->force) = mesh_force(&c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
+    W(p->dte) = delta_of(&c, y, 1, 2, 5, 4);
 }
 
 #define STR2(x) #x

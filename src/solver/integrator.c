@@ -351,7 +351,8 @@ const double *spurdyn_integrator_start_events(const spurdyn_integrator *it)
 
 void spurdyn_integrator_accept(spurdyn_integrator *it, const double *g1, int nevents)
 {
-    memcpy(it->g1, g1, sizeof(double) * (size_t)nevents);
+    for (int k = 0; k < nevents; k++) /* a handful: no memcpy call */
+        it->g1[k] = g1[k];
     it->g_cached = true;
     it->stats.rhs_evaluations += 4;
     it->stats.steps++;

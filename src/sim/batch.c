@@ -1,0 +1,413 @@
+/* Lane-batched steady-state evaluation: up to eight sim_jobs stepped in
+ * lockstep, the plain RK4 steps by a lane kernel (src/sim/lanes_impl.h), the
+ * rest by the scalar integrator for that lane. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "job.h"
+#include "lanes.h"
+#include "spurdyn/simulate.h"
+
+struct spurdyn_batch {
+    spurdyn_sim_settings s;
+    const lane_kernel *k; /* NULL: scalar path only */
+    int lanes;
+    lane_pack *p;
+    double *cache; /* (n + 1) rows of LANE_ROW */
+    double *trig;  /* (n + 1) x 2, copied from the first window run */
+    bool trig_ready;
+    sim_job job[LANES_MAX];
+    bool busy[LANES_MAX], vec[LANES_MAX], plain[LANES_MAX];
+    size_t design[LANES_MAX];
+    long left[LANES_MAX]; /* grid steps left in the lane's advance */
+    /* the segment whose data the pack holds, per lane */
+    long key_cycle[LANES_MAX];
+    double key_lo[LANES_MAX], key_hi[LANES_MAX];
+    spurdyn_batch_stats stats;
+};
+
+static const lane_kernel *pick_kernel(int lanes)
+{
+#if defined(__x86_64__) && defined(SPURDYN_HAVE_X86_LANES)
+    __builtin_cpu_init();
+    const bool avx512 = __builtin_cpu_supports("avx512f");
+    const bool avx2 = __builtin_cpu_supports("avx2");
+    if (lanes == 8 || (lanes == 0 && avx512))
+        return avx512 ? spurdyn_lanes_avx512() : NULL;
+    if (avx2)
+        return spurdyn_lanes_avx2();
+#else
+    if (lanes == 8)
+        return NULL;
+#endif
+    return spurdyn_lanes_generic();
+}
+
+/* The lane kernel keeps a grid row of LANE_ROW doubles per half step. */
+enum { BATCH_MAX_STEPS_PER_MESH = 4096 };
+
+spurdyn_status spurdyn_batch_create(const spurdyn_sim_settings *s, int lanes, spurdyn_batch **out)
+{
+    *out = NULL;
+    if (!s || !(lanes == 0 || lanes == 1 || lanes == 4 || lanes == 8))
+        return SPURDYN_ERR_INVALID_ARG;
+    spurdyn_status st = spurdyn_sim_settings_validate(s, NULL);
+    if (st)
+        return st;
+    spurdyn_batch *b = calloc(1, sizeof *b);
+    if (!b)
+        return SPURDYN_ERR_NOMEM;
+    b->s = *s;
+    b->lanes = 1;
+    const bool lane_settings = s->solver.method == SPURDYN_SOLVER_RK4 && !s->energy &&
+                               s->steps_per_mesh <= BATCH_MAX_STEPS_PER_MESH;
+    if (lanes != 1 && lane_settings) {
+        b->k = pick_kernel(lanes);
+        if (!b->k) {
+            free(b);
+            return SPURDYN_ERR_UNSUPPORTED;
+        }
+        b->lanes = b->k->lanes;
+        const size_t rows = 2 * (size_t)s->steps_per_mesh + 1;
+        b->p = aligned_alloc(64, (sizeof(lane_pack) + 63) / 64 * 64);
+        b->cache = aligned_alloc(64, sizeof(double) * rows * LANE_ROW);
+        b->trig = malloc(sizeof(double) * 2 * rows);
+        if (!b->p || !b->cache || !b->trig) {
+            spurdyn_batch_destroy(b);
+            return SPURDYN_ERR_NOMEM;
+        }
+        memset(b->p, 0, sizeof *b->p);
+        memset(b->cache, 0, sizeof(double) * rows * LANE_ROW);
+        b->p->n = 2 * s->steps_per_mesh;
+        b->p->nharm = s->nharmonics;
+        b->p->cache = b->cache;
+        b->p->trig = b->trig;
+    }
+    *out = b;
+    return SPURDYN_OK;
+}
+
+void spurdyn_batch_destroy(spurdyn_batch *b)
+{
+    if (!b)
+        return;
+    for (int l = 0; l < LANES_MAX; l++)
+        if (b->busy[l])
+            sim_job_free(&b->job[l]);
+    free(b->p);
+    free(b->cache);
+    free(b->trig);
+    free(b);
+}
+
+int spurdyn_batch_lanes(const spurdyn_batch *b)
+{
+    return b->lanes;
+}
+
+const char *spurdyn_batch_kernel(const spurdyn_batch *b)
+{
+    return b->k ? b->k->name : "scalar";
+}
+
+void spurdyn_batch_stats_get(const spurdyn_batch *b, spurdyn_batch_stats *st)
+{
+    *st = b->stats;
+}
+
+/* The design's constants and grid cache into lane l. */
+static void load_lane(spurdyn_batch *b, int l)
+{
+    lane_pack *p = b->p;
+    const sim_job *j = &b->job[l];
+    spurdyn_model_lane c;
+    spurdyn_model_lane_get(j->m, &c);
+    p->rb1[l] = c.rb1;
+    p->rb2[l] = c.rb2;
+    p->inv_T_m[l] = c.inv_T_m;
+    p->roll_speed[l] = c.roll_speed;
+    p->c_over_k[l] = c.c_over_k;
+    p->backlash[l] = c.backlash;
+    p->c_mesh[l] = c.c_mesh;
+    p->kt0[l] = c.shaft_stiffness[0];
+    p->kt1[l] = c.shaft_stiffness[1];
+    p->ct0[l] = c.c_t[0];
+    p->ct1[l] = c.c_t[1];
+    p->kb0[l] = c.bearing_stiffness[0];
+    p->kb1[l] = c.bearing_stiffness[1];
+    p->cb0[l] = c.c_b[0];
+    p->cb1[l] = c.c_b[1];
+    p->inv_I0[l] = c.inv_I[0];
+    p->inv_I1[l] = c.inv_I[1];
+    p->inv_I2[l] = c.inv_I[2];
+    p->inv_I3[l] = c.inv_I[3];
+    p->inv_m0[l] = c.inv_m[0];
+    p->inv_m1[l] = c.inv_m[1];
+    p->torque[l] = c.torque;
+    p->load_torque[l] = c.load_torque;
+    p->roll_A[l] = c.roll_A;
+    p->base_pitch[l] = c.base_pitch;
+    p->relief_length[l] = c.relief_length;
+    p->relief_from_E[l] = c.relief_from_E;
+    p->relief_to_A[l] = c.relief_to_A;
+    p->relief_power[l] = c.relief_power;
+    p->np[l] = c.pairs;
+    /* the scalar cache's k and relief branches (dk/ds is not read) */
+    const double *src = j->run.cache;
+    for (int r = 0; r <= p->n; r++, src += SPURDYN_CACHE_PAIRS * SPURDYN_CACHE_STRIDE) {
+        double *dst = b->cache + (size_t)r * LANE_ROW;
+        for (int q = 0; q < LANE_PAIRS; q++) {
+            const double *s = src + q * SPURDYN_CACHE_STRIDE;
+            double *d = dst + q * LANE_FIELDS * LANES_MAX + l;
+            d[0] = s[0];
+            d[LANES_MAX] = s[2];
+            d[2 * LANES_MAX] = s[3];
+            d[3 * LANES_MAX] = s[4];
+            d[4 * LANES_MAX] = s[5];
+        }
+    }
+}
+
+/* The run's current segment into the pack, if it changed. */
+static void sync_segment(spurdyn_batch *b, int l)
+{
+    const spurdyn_model_run *run = &b->job[l].run;
+    if (run->seg_cycle == b->key_cycle[l] && run->seg_lo == b->key_lo[l] &&
+        run->seg_hi == b->key_hi[l])
+        return;
+    lane_pack *p = b->p;
+    p->cycle[l] = (double)run->seg_cycle;
+    p->pairs[l] = run->seg_pairs;
+    for (int q = 0; q < LANE_PAIRS; q++) {
+        p->offset[q][l] = run->seg_offset[q];
+        p->rw0[q][l] = run->seg_relief[q][0];
+        p->rw1[q][l] = run->seg_relief[q][1];
+    }
+    b->key_cycle[l] = run->seg_cycle;
+    b->key_lo[l] = run->seg_lo;
+    b->key_hi[l] = run->seg_hi;
+}
+
+static void to_lane(spurdyn_batch *b, int l)
+{
+    const sim_job *j = &b->job[l];
+    for (int i = 0; i < LANE_DIM; i++)
+        b->p->y[i][l] = (size_t)i < j->run.dim ? j->y[i] : 0.0;
+}
+
+static void from_lane(spurdyn_batch *b, int l)
+{
+    sim_job *j = &b->job[l];
+    for (size_t i = 0; i < j->run.dim; i++)
+        j->y[i] = b->p->y[i][l];
+}
+
+static spurdyn_status begin_advance(spurdyn_batch *b, int l)
+{
+    sim_job *j = &b->job[l];
+    spurdyn_status st = spurdyn_integrator_begin(j->it, &j->sys, j->a_t0, j->a_t1, j->a_steps);
+    if (st)
+        return st;
+    b->left[l] = j->a_steps;
+    b->vec[l] = spurdyn_model_run_fast(&j->run);
+    b->key_lo[l] = NAN; /* the pack's segment data are stale */
+    if (j->phase == SIM_WINDOW && j->run.trig && !b->trig_ready) {
+        memcpy(b->trig, j->run.trig, sizeof(double) * 2 * (size_t)(b->p->n + 1));
+        b->trig_ready = true;
+    }
+    if (j->phase == SIM_WINDOW && !b->trig_ready)
+        b->vec[l] = false;
+    to_lane(b, l);
+    return SPURDYN_OK;
+}
+
+/* Starts design i in lane l; false if the lane kernel cannot take it (then
+ * the caller runs it on the scalar path). */
+static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i,
+                       spurdyn_sim_result *res, spurdyn_status *status)
+{
+    spurdyn_model_lane c;
+    spurdyn_model_lane_get(m, &c);
+    if (c.pairs > LANE_PAIRS)
+        return false;
+    sim_job *j = &b->job[l];
+    spurdyn_status st = sim_job_start(j, m, &b->s, NULL, res, NULL, NULL);
+    if (!st && !spurdyn_model_run_fast(&j->run)) {
+        sim_job_free(j);
+        return false;
+    }
+    if (!st) {
+        load_lane(b, l);
+        st = begin_advance(b, l);
+    }
+    if (st) {
+        sim_job_free(j);
+        *status = st;
+        return true; /* done: it failed as spurdyn_simulate would */
+    }
+    b->busy[l] = true;
+    b->design[l] = i;
+    return true;
+}
+
+static void finish_lane(spurdyn_batch *b, int l, spurdyn_status st, spurdyn_status *status)
+{
+    status[b->design[l]] = st;
+    sim_job_free(&b->job[l]);
+    b->busy[l] = false;
+}
+
+/* One grid step of every busy lane. */
+static void lockstep(spurdyn_batch *b, spurdyn_status *status)
+{
+    lane_pack *p = b->p;
+    const int L = b->lanes;
+    int dim = SPURDYN_STATE_DIM + 1, lead = -1, jmax = 0;
+    bool window = false, need_g0 = false;
+    for (int l = 0; l < L; l++) {
+        b->plain[l] = false;
+        p->commit[l] = 0.0;
+        if (!b->busy[l])
+            continue;
+        sim_job *j = &b->job[l];
+        double ta, tb;
+        /* no energy balance here: the segment callback does not read y */
+        int pr = spurdyn_integrator_prepare(j->it, &j->sys, j->y, &ta, &tb);
+        p->ta[l] = ta;
+        p->tb[l] = tb;
+        p->h[l] = tb - ta;
+        if (pr == 1 && b->vec[l]) {
+            b->plain[l] = true;
+            sync_segment(b, l);
+            lead = lead < 0 ? l : lead;
+            jmax = j->run.seg_pairs > jmax ? j->run.seg_pairs : jmax;
+            need_g0 = need_g0 || !spurdyn_integrator_start_events(j->it);
+        }
+        window = window || j->phase == SIM_WINDOW;
+        dim = (int)j->run.dim > dim ? (int)j->run.dim : dim;
+    }
+    p->dim = dim;
+    p->window = window;
+    if (lead >= 0) {
+        p->lead = lead;
+        p->jmax = jmax;
+        p->need_g0 = need_g0;
+        b->k->step(p);
+    }
+    bool any_commit = false;
+    for (int l = 0; l < L; l++) {
+        if (!b->busy[l])
+            continue;
+        sim_job *j = &b->job[l];
+        b->stats.lane_steps++;
+        if (b->plain[l] && p->offgrid[l] == 0.0) {
+            /* substep()'s test: any event whose sign differs at the ends */
+            const int ne = j->sys.nevents, np = ne - 1;
+            const double *g0 = spurdyn_integrator_start_events(j->it);
+            double g1[LANE_PAIRS + 1];
+            bool crossing = false;
+            for (int q = 0; q < ne; q++) {
+                const int r = q < np ? q : LANE_PAIRS;
+                g1[q] = p->g1[r][l];
+                const double a = g0 ? g0[q] : p->g0[r][l];
+                crossing = crossing || (a > 0.0) != (g1[q] > 0.0);
+            }
+            if (!crossing) {
+                spurdyn_integrator_accept(j->it, g1, ne);
+                p->commit[l] = 1.0;
+                any_commit = true;
+                b->stats.vector_steps++;
+                continue;
+            }
+        }
+        from_lane(b, l);
+        spurdyn_status st = spurdyn_integrator_take(j->it, &j->sys, j->y);
+        if (st) {
+            finish_lane(b, l, sim_job_advanced(j, st), status);
+            continue;
+        }
+        to_lane(b, l);
+    }
+    if (any_commit)
+        b->k->commit(p);
+    /* the window's observer: DTE and force from the kernel where the scalar
+     * observer would evaluate them in the step's own segment */
+    bool outputs = false;
+    for (int l = 0; l < L; l++) {
+        if (!b->busy[l] || b->job[l].phase != SIM_WINDOW)
+            continue;
+        sim_job *j = &b->job[l];
+        const double tb = p->tb[l];
+        if (p->commit[l] != 0.0 && fabs(j->run.seg_hi - tb) >= 1e-9 * j->info.mesh_period) {
+            if (!outputs) {
+                b->k->output(p);
+                outputs = true;
+            }
+            if (p->out_offgrid[l] == 0.0) {
+                j->obs.dmin = fmin(j->obs.dmin, p->dte[l]);
+                j->obs.dmax = fmax(j->obs.dmax, p->dte[l]);
+                j->obs.fmax = fmax(j->obs.fmax, p->force[l]);
+                continue;
+            }
+        }
+        if (p->commit[l] != 0.0)
+            from_lane(b, l);
+        sim_job_observe(tb, j->y, &j->obs);
+    }
+    /* lanes whose advance is complete: the job decides what follows */
+    for (int l = 0; l < L; l++) {
+        if (!b->busy[l] || --b->left[l] > 0)
+            continue;
+        sim_job *j = &b->job[l];
+        from_lane(b, l);
+        spurdyn_status st = sim_job_advanced(j, SPURDYN_OK);
+        if (!st && j->phase != SIM_DONE)
+            st = begin_advance(b, l);
+        if (st || j->phase == SIM_DONE)
+            finish_lane(b, l, st, status);
+    }
+}
+
+spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
+                                      const spurdyn_model *const *models,
+                                      spurdyn_sim_result *results, spurdyn_status *status_out)
+{
+    if (!b || (n && (!models || !results)))
+        return SPURDYN_ERR_INVALID_ARG;
+    spurdyn_status *status = status_out;
+    if (!status && !(status = malloc(sizeof *status * (n ? n : 1))))
+        return SPURDYN_ERR_NOMEM;
+    size_t next = 0;
+    for (;;) {
+        bool any = false;
+        for (int l = 0; l < b->lanes; l++) {
+            while (!b->busy[l] && b->k && next < n) {
+                size_t i = next++;
+                status[i] = SPURDYN_OK;
+                b->stats.designs++;
+                if (!start_lane(b, l, models[i], i, results + i, status + i)) {
+                    b->stats.scalar_designs++;
+                    status[i] = spurdyn_simulate(models[i], &b->s, NULL, results + i, NULL, NULL);
+                }
+            }
+            any = any || b->busy[l];
+        }
+        if (!b->k)
+            for (; next < n; next++) {
+                b->stats.designs++;
+                b->stats.scalar_designs++;
+                status[next] =
+                    spurdyn_simulate(models[next], &b->s, NULL, results + next, NULL, NULL);
+            }
+        if (!any)
+            break;
+        lockstep(b, status);
+    }
+    spurdyn_status first = SPURDYN_OK;
+    for (size_t i = 0; i < n && !first; i++)
+        first = status[i];
+    if (!status_out)
+        free(status);
+    return first;
+}

@@ -1,0 +1,133 @@
+/* The lane-batched evaluation (issue 8 item 1): every lane of a batch gives
+ * the scalar path's result for the same design. The reference is the
+ * scalar spurdyn_simulate itself; the kernels repeat its arithmetic
+ * operation for operation without fused multiply-adds, so the property
+ * tested is equality of the whole result struct (bit for bit), which is
+ * stronger than the issue's 1e-12 relative. The designs differ in relief
+ * (tip, root, both, parabolic, length), shift, speed (over the main
+ * resonance), torque (contact loss, back-flank events), per-tooth profile
+ * errors, and include designs the kernel cannot take (pitting,
+ * eccentricity, ISO stiffness), which run the scalar path inside the batch;
+ * more designs than lanes, so lanes are refilled. */
+#include <math.h>
+#include <string.h>
+
+#include "design.h"
+#include "tap.h"
+
+#define SETS(...) ((const char *const[]){__VA_ARGS__, NULL})
+
+static const char *const *const designs[] = {
+    SETS("relief.type=none"),
+    SETS("relief.type=tip", "relief.amount_um=10"),
+    SETS("relief.type=root", "relief.amount_um=8", "relief.length_mm=short"),
+    SETS("relief.type=tip+root", "relief.amount_um=12", "relief.shape=parabolic"),
+    SETS("relief.type=tip", "relief.amount_um=14", "relief.length_mm=3.5", "gear.x1=0.3"),
+    SETS("relief.type=tip", "relief.amount_um=6", "gear.x1=-0.2", "operation.speed_rpm=8000"),
+    SETS("relief.type=tip", "relief.amount_um=10", "operation.speed_rpm=22000"),
+    SETS("relief.type=tip", "relief.amount_um=6", "operation.torque_Nm=20",
+         "operation.speed_rpm=20000"),
+    SETS("errors.profile_um=10", "errors.variation=0.5", "errors.seed=3"),
+    SETS("relief.type=tip", "relief.amount_um=10", "errors.profile_um=6", "errors.seed=11",
+         "operation.speed_rpm=3000"),
+    SETS("defect.enabled=true"),
+    SETS("errors.eccentricity1_um=5"),
+    SETS("mesh.model=iso"),
+    SETS("relief.type=tip", "relief.amount_um=10", "operation.torque_Nm=300"),
+};
+enum { ND = sizeof designs / sizeof designs[0] };
+
+static double rel(double a, double b)
+{
+    return a == b ? 0.0 : fabs(a - b) / fmax(fabs(b), 1e-300);
+}
+
+/* Runs every design in one batch of `lanes` and compares with the scalar
+ * results; returns the number of designs that differ. */
+static int compare(const char *what, design *d, const spurdyn_sim_settings *s, int lanes,
+                   const spurdyn_sim_result *ref, const spurdyn_status *ref_st)
+{
+    spurdyn_batch *b;
+    spurdyn_status st = spurdyn_batch_create(s, lanes, &b);
+    if (st == SPURDYN_ERR_UNSUPPORTED) {
+        ok(true, "%s: %d lanes # SKIP this machine has no %d-lane kernel", what, lanes, lanes);
+        return 0;
+    }
+    ok(st == SPURDYN_OK, "%s: a %d-lane engine (%s)", what, lanes,
+       st ? "-" : spurdyn_batch_kernel(b));
+    if (st)
+        return ND;
+    const spurdyn_model *models[ND];
+    for (int i = 0; i < ND; i++)
+        models[i] = d[i].model;
+    spurdyn_sim_result res[ND];
+    spurdyn_status sts[ND];
+    spurdyn_batch_simulate(b, ND, models, res, sts);
+    spurdyn_batch_stats bs;
+    spurdyn_batch_stats_get(b, &bs);
+    int bad = 0;
+    double worst = 0.0;
+    for (int i = 0; i < ND; i++) {
+        bool same = sts[i] == ref_st[i] && memcmp(&res[i], &ref[i], sizeof res[i]) == 0;
+        worst = fmax(worst, rel(res[i].rms_accel[0], ref[i].rms_accel[0]));
+        for (int k = 0; k < ref[i].nharmonics; k++)
+            worst = fmax(worst, rel(res[i].mesh_harmonics[k], ref[i].mesh_harmonics[k]));
+        if (!same) {
+            bad++;
+            printf("# %s design %d differs: RMS %.17g vs %.17g, periods %d vs %d, rhs %ld vs %ld\n",
+                   what, i, res[i].rms_accel[0], ref[i].rms_accel[0], res[i].periods,
+                   ref[i].periods, res[i].rhs_evaluations, ref[i].rhs_evaluations);
+        }
+    }
+    ok(bad == 0,
+       "%s, %d lanes: all %d results equal the scalar path's bit for bit "
+       "(largest relative RMS/harmonic difference %.2g)",
+       what, lanes, ND, worst);
+    if (spurdyn_batch_lanes(b) > 1)
+        ok(bs.vector_steps > bs.lane_steps / 2 && bs.scalar_designs == 3,
+           "%s, %d lanes: %ld of %ld lane steps by the kernel, %ld designs (pit, eccentricity, "
+           "ISO) on the scalar path",
+           what, lanes, bs.vector_steps, bs.lane_steps, bs.scalar_designs);
+    spurdyn_batch_destroy(b);
+    return bad;
+}
+
+static void run_settings(const char *what, design *d, const spurdyn_sim_settings *s)
+{
+    spurdyn_sim_result ref[ND];
+    spurdyn_status ref_st[ND];
+    for (int i = 0; i < ND; i++)
+        ref_st[i] = spurdyn_simulate(d[i].model, s, NULL, &ref[i], NULL, NULL);
+    compare(what, d, s, 4, ref, ref_st);
+    compare(what, d, s, 8, ref, ref_st);
+    compare(what, d, s, 1, ref, ref_st);
+}
+
+int main(void)
+{
+    design d[ND];
+    int made = 0;
+    for (int i = 0; i < ND; i++)
+        made += design_make(&d[i], designs[i]) == 0;
+    ok(made == ND, "all %d designs built", ND);
+    spurdyn_sim_settings s = d[0].c.sim;
+    run_settings("default settings", d, &s);
+    s.one_period_window = true;
+    run_settings("one-period window", d, &s);
+    s.one_period_window = false;
+    s.shooting = true;
+    run_settings("shooting", d, &s);
+
+    /* engines the batch does not vector: the scalar path whole */
+    spurdyn_sim_settings a = d[0].c.sim;
+    a.energy = true;
+    spurdyn_batch *b;
+    ok(spurdyn_batch_create(&a, 0, &b) == SPURDYN_OK && spurdyn_batch_lanes(b) == 1 &&
+           strcmp(spurdyn_batch_kernel(b), "scalar") == 0,
+       "with the energy balance the engine is the scalar path");
+    spurdyn_batch_destroy(b);
+    ok(spurdyn_batch_create(&a, 3, &b) == SPURDYN_ERR_INVALID_ARG, "3 lanes are refused");
+    for (int i = 0; i < ND; i++)
+        design_free(&d[i]);
+    return done_testing();
+}
