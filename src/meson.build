@@ -25,7 +25,7 @@ spurdyn_lib_deps = [m_dep, gsl_dep, inih_dep, fftw_dep, nlopt_dep, ipopt_dep, op
 # The lane kernels (src/sim/lanes_impl.h), one library per instruction set,
 # without fused multiply-adds so that each lane rounds as the scalar path
 # does; spurdyn_batch picks one at run time (__builtin_cpu_supports).
-lane_args = ['-ffp-contract=off', '-Wno-psabi']
+lane_args = ['-ffp-contract=off'] + cc.get_supported_arguments(['-Wno-psabi'])
 lane_libs = [static_library('spurdyn_lanes_generic', 'sim/lanes_generic.c',
   include_directories : [inc], c_args : lane_args)]
 batch_args = []
