@@ -148,6 +148,16 @@ struct spurdyn_case; /* study.h: the base case the designs vary from */
 spurdyn_status spurdyn_case_simulate(const struct spurdyn_case *c, spurdyn_sim_result *r,
                                      char *reason, size_t reason_size);
 
+/* spurdyn_case_simulate for n cases at once, on this thread: the cases
+ * with the first case's simulation settings run in the lanes of one
+ * spurdyn_batch (lanes as there: 0 the widest, 1 scalar), the others one by
+ * one. results[i], status[i] and the reason (reasons: n x reason_size, may
+ * be NULL) are exactly spurdyn_case_simulate's. Returns SPURDYN_OK, or an
+ * allocation or engine failure (then the results are not all filled). */
+spurdyn_status spurdyn_cases_simulate(const struct spurdyn_case *cases, int n, int lanes,
+                                      spurdyn_sim_result *results, spurdyn_status *status,
+                                      char *reasons, size_t reason_size);
+
 spurdyn_status spurdyn_optimizer_create(const struct spurdyn_case *base,
                                         const spurdyn_optim_params *p, spurdyn_optimizer **out,
                                         spurdyn_diagnostic *diag);

@@ -77,6 +77,21 @@ spurdyn_status spurdyn_points_run(long npoints, const unsigned char *skip, size_
                                   spurdyn_point_eval eval, spurdyn_point_done done, void *ctx,
                                   int threads, const volatile sig_atomic_t *stop);
 
+/* Evaluates n points at once (records[k] for points[k], status[k]), for
+ * evaluations that run several designs together (spurdyn_batch). */
+typedef void (*spurdyn_points_eval_group)(void *ctx, const long *points, int n,
+                                          double *const *records, spurdyn_status *status);
+
+/* spurdyn_points_run over groups of up to `group` consecutive pending
+ * points (fewer when that leaves under two groups per thread): each thread
+ * takes a group, evaluates it with one call and then reports its points (a group that was running
+ * when *stop became non-zero is not reported). */
+spurdyn_status spurdyn_points_run_grouped(long npoints, const unsigned char *skip,
+                                          size_t record_len, int group,
+                                          spurdyn_points_eval_group eval, spurdyn_point_done done,
+                                          void *ctx, int threads,
+                                          const volatile sig_atomic_t *stop);
+
 /* ---- one point: steady-state metrics ----------------------------------- */
 
 typedef enum spurdyn_metric {

@@ -105,6 +105,7 @@ typedef struct spurdyn_case {
     double torque;  /* pinion torque T_D [N m] */
     int ste_points; /* points per mesh cycle in STE outputs */
     int signal_revolutions, signal_segment, signal_sidebands;
+    int lanes; /* spurdyn_batch lanes for groups of simulations: 0 widest, 1 scalar, 4, 8 */
 } spurdyn_case;
 
 /* Converts and validates every module's parameters; a failure names the

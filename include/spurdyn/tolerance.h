@@ -73,6 +73,16 @@ spurdyn_status spurdyn_tolerance_mc(const struct spurdyn_case *base, double tole
 spurdyn_status spurdyn_tolerance_draw(const struct spurdyn_case *base, double tolerance,
                                       bool pitted, uint64_t seed, double *row, bool *converged);
 
+/* n draws at once (draw i: tolerance[i], pitted[i], seed[i] into rows[i],
+ * converged[i] (may be NULL), status[i]), the simulations in the lanes of
+ * one spurdyn_batch (spurdyn_cases_simulate; lanes as there): each row is
+ * exactly spurdyn_tolerance_draw's. Returns SPURDYN_OK or an allocation or
+ * argument failure (then the rows are not all filled). */
+spurdyn_status spurdyn_tolerance_draws(const struct spurdyn_case *base, int n,
+                                       const double *tolerance, const bool *pitted,
+                                       const uint64_t *seed, int lanes, double *const *rows,
+                                       bool *converged, spurdyn_status *status);
+
 /* Statistics over draws rows of samples (non-finite values left out). */
 spurdyn_status spurdyn_mc_stats_compute(const double *samples, int draws, int failed,
                                         int unconverged, double quantile, spurdyn_mc_stats *out);

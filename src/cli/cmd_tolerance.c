@@ -57,6 +57,34 @@ static spurdyn_status tol_eval(void *ctx, long point, double *rec)
     return st;
 }
 
+/* Draws in groups: their simulations share the lanes of a spurdyn_batch. */
+static void tol_eval_group(void *ctx, const long *points, int n, double *const *recs,
+                           spurdyn_status *status)
+{
+    enum { G = 64 };
+    const tol_ctx *t = ctx;
+    const long per_cond = (long)t->nlev * t->draws;
+    double tol[G];
+    bool pitted[G], conv[G];
+    uint64_t seed[G];
+    for (int k0 = 0; k0 < n; k0 += G) {
+        const int m = n - k0 < G ? n - k0 : G;
+        for (int k = 0; k < m; k++) {
+            const long point = points[k0 + k];
+            tol[k] = t->levels[point % per_cond / t->draws] * 1e-6;
+            pitted[k] = point / per_cond == 1;
+            seed[k] = t->base->errors.seed + (uint64_t)(point % t->draws);
+        }
+        spurdyn_status st = spurdyn_tolerance_draws(t->base, m, tol, pitted, seed, t->base->lanes,
+                                                    recs + k0, conv, status + k0);
+        for (int k = 0; k < m; k++) {
+            if (st)
+                status[k0 + k] = st;
+            recs[k0 + k][SPURDYN_MC_NMETRICS] = !st && conv[k];
+        }
+    }
+}
+
 static int run_tolerance(const cli_options *opt, spurdyn_study *study)
 {
     /* the options are the [tolerance] keys, given on the command line */
@@ -106,6 +134,8 @@ static int run_tolerance(const cli_options *opt, spurdyn_study *study)
                       .npoints = (long)conds * nlev * draws,
                       .record_len = TOL_RECORD,
                       .eval = tol_eval,
+                      .eval_group = tol_eval_group,
+                      .group = 16,
                       .ctx = &tc,
                       .threads = (int)spurdyn_study_value(study, "tolerance.threads")};
     bool root;

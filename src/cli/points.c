@@ -69,8 +69,8 @@ static void rank_journal_path(const char *out_dir, int rank, char *buf, size_t s
         snprintf(buf, size, "%s/run.journal.rank%d", out_dir, rank);
 }
 
-/* FNV-1a over the study's dump, thread counts left out (they do not change
- * any result). */
+/* FNV-1a over the study's dump, thread and lane counts left out (they do
+ * not change any result). */
 static uint64_t study_hash(const spurdyn_study *s)
 {
     char *dump = spurdyn_study_dump(s);
@@ -78,7 +78,7 @@ static uint64_t study_hash(const spurdyn_study *s)
     for (const char *line = dump; line && *line;) {
         const char *nl = strchr(line, '\n');
         size_t n = nl ? (size_t)(nl - line) + 1 : strlen(line);
-        if (strncmp(line, "threads =", 9))
+        if (strncmp(line, "threads =", 9) && strncmp(line, "lanes =", 7))
             for (size_t i = 0; i < n; i++)
                 h = (h ^ (unsigned char)line[i]) * 1099511628211ull;
         line += n;
@@ -171,6 +171,13 @@ static spurdyn_status eval_point(void *ctx, long point, double *rec)
 {
     const run_ctx *r = ctx;
     return r->p->eval(r->p->ctx, point, rec);
+}
+
+static void eval_group(void *ctx, const long *points, int n, double *const *recs,
+                       spurdyn_status *st)
+{
+    const run_ctx *r = ctx;
+    r->p->eval_group(r->p->ctx, points, n, recs, st);
 }
 
 static void on_done(void *ctx, long point, const double *rec, spurdyn_status st)
@@ -369,8 +376,12 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
                 p->resumed, p->npoints);
     r.t0 = now();
     r.last = r.t0;
-    spurdyn_status st = spurdyn_points_run(p->npoints, skip, p->record_len, eval_point, on_done, &r,
-                                           p->threads, &cli_interrupted);
+    spurdyn_status st =
+        p->eval_group
+            ? spurdyn_points_run_grouped(p->npoints, skip, p->record_len, p->group, eval_group,
+                                         on_done, &r, p->threads, &cli_interrupted)
+            : spurdyn_points_run(p->npoints, skip, p->record_len, eval_point, on_done, &r,
+                                 p->threads, &cli_interrupted);
     if (!r.quiet && r.finished)
         fprintf(stderr, "\n");
     if (r.journal && (fclose(r.journal) || r.journal_failed)) {

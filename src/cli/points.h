@@ -18,6 +18,10 @@ typedef struct cli_points {
     long npoints;            /* points of the run */
     size_t record_len;       /* values per point */
     spurdyn_point_eval eval; /* thread-safe */
+    /* optional, used instead of eval: groups of up to `group` points at once
+     * (lane-batched evaluation) */
+    spurdyn_points_eval_group eval_group;
+    int group;
     void *ctx;
     int threads; /* 0: OpenMP default */
     /* results, filled by cli_points_run: npoints x record_len, a status per point */

@@ -298,63 +298,161 @@ static double objective_of(const spurdyn_optim_params *p, const spurdyn_sim_resu
     return NAN;
 }
 
-spurdyn_status spurdyn_case_simulate(const spurdyn_case *c, spurdyn_sim_result *r, char *reason,
-                                     size_t rsize)
+/* A case's model and what it is built from. */
+typedef struct case_model {
+    spurdyn_mesh_table *table;
+    spurdyn_contact *contact;
+    spurdyn_model *model;
+} case_model;
+
+static void case_model_free(case_model *cm)
 {
+    spurdyn_model_destroy(cm->model);
+    spurdyn_contact_destroy(cm->contact);
+    spurdyn_mesh_table_destroy(cm->table);
+    memset(cm, 0, sizeof *cm);
+}
+
+/* Builds the case's model; on failure the status and reason. */
+static spurdyn_status case_model_build(const spurdyn_case *c, case_model *cm, char *reason,
+                                       size_t rsize)
+{
+    memset(cm, 0, sizeof *cm);
     spurdyn_geometry g;
     spurdyn_diagnostic d;
     spurdyn_diagnostic_clear(&d);
-    memset(r, 0, sizeof *r);
     spurdyn_status st;
     if ((st = spurdyn_geometry_compute(&c->gear, &g, &d)) ||
         (st = spurdyn_geometry_check(&g, &d))) {
         snprintf(reason, rsize, "%.150s", d.message);
         return SPURDYN_ERR_GEOMETRY;
     }
-    spurdyn_mesh_table *t = NULL;
-    spurdyn_contact *ct = NULL;
-    spurdyn_model *m = NULL;
-    if ((st = spurdyn_mesh_table_create(&g, &c->mesh, &t, &d)) ||
-        (st = spurdyn_contact_create(t, &c->relief, &c->errors, &ct, &d)) ||
-        (st = spurdyn_model_create(ct, &c->system, &c->defect, c->speed, c->torque, &m, &d))) {
+    if ((st = spurdyn_mesh_table_create(&g, &c->mesh, &cm->table, &d)) ||
+        (st = spurdyn_contact_create(cm->table, &c->relief, &c->errors, &cm->contact, &d)) ||
+        (st = spurdyn_model_create(cm->contact, &c->system, &c->defect, c->speed, c->torque,
+                                   &cm->model, &d))) {
         snprintf(reason, rsize, "%.150s", d.message);
-    } else if ((st = spurdyn_simulate(m, &c->sim, NULL, r, NULL, NULL))) {
-        snprintf(reason, rsize, "%.150s", r->reason);
-    } else if (!r->converged) {
-        snprintf(reason, rsize, "%.150s", r->reason);
+        case_model_free(cm);
     }
-    spurdyn_model_destroy(m);
-    spurdyn_contact_destroy(ct);
-    spurdyn_mesh_table_destroy(t);
     return st;
 }
 
-/* Simulates one design of the search; fills value, rms, feasibility,
- * convergence and the reason. */
-static void simulate_case(const spurdyn_case *c, double min_eps, const spurdyn_optim_params *p,
-                          double *value, double *rms, bool *feasible, bool *converged, char *reason,
-                          size_t rsize)
+/* The reason of a simulated case (failed or not converged). */
+static void sim_reason(spurdyn_status st, const spurdyn_sim_result *r, char *reason, size_t rsize)
 {
-    *value = INFINITY;
-    *rms = INFINITY;
-    *feasible = false;
-    *converged = false;
+    if (st || !r->converged)
+        snprintf(reason, rsize, "%.150s", r->reason);
+}
+
+spurdyn_status spurdyn_case_simulate(const spurdyn_case *c, spurdyn_sim_result *r, char *reason,
+                                     size_t rsize)
+{
+    memset(r, 0, sizeof *r);
+    case_model cm;
+    spurdyn_status st = case_model_build(c, &cm, reason, rsize);
+    if (st)
+        return st;
+    st = spurdyn_simulate(cm.model, &c->sim, NULL, r, NULL, NULL);
+    sim_reason(st, r, reason, rsize);
+    case_model_free(&cm);
+    return st;
+}
+
+spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lanes,
+                                      spurdyn_sim_result *results, spurdyn_status *status,
+                                      char *reasons, size_t rsize)
+{
+    if (n < 0 || (n > 0 && (!cases || !results || !status)) || (reasons && rsize == 0))
+        return SPURDYN_ERR_INVALID_ARG;
+    if (n == 0)
+        return SPURDYN_OK;
+    if (n == 1 || lanes == 1) { /* lanes would not pay for the engine's set-up */
+        for (int i = 0; i < n; i++) {
+            char scratch[160];
+            status[i] = spurdyn_case_simulate(&cases[i], &results[i],
+                                              reasons ? reasons + (size_t)i * rsize : scratch,
+                                              reasons ? rsize : sizeof scratch);
+        }
+        return SPURDYN_OK;
+    }
+    char scratch[160];
+    case_model *cm = calloc((size_t)n, sizeof *cm);
+    const spurdyn_model **models = calloc((size_t)n, sizeof *models);
+    int *idx = calloc((size_t)n, sizeof *idx);
+    spurdyn_sim_result *res = calloc((size_t)n, sizeof *res);
+    spurdyn_status *sts = calloc((size_t)n, sizeof *sts);
+    spurdyn_batch *b = NULL;
+    spurdyn_status st = SPURDYN_ERR_NOMEM;
+    if (!cm || !models || !idx || !res || !sts)
+        goto out;
+    /* the cases with the first case's settings go through one batch */
+    int nb = 0;
+    for (int i = 0; i < n; i++) {
+        char *why = reasons ? reasons + (size_t)i * rsize : scratch;
+        size_t wsize = reasons ? rsize : sizeof scratch;
+        if (reasons)
+            why[0] = '\0';
+        memset(&results[i], 0, sizeof results[i]);
+        if (memcmp(&cases[i].sim, &cases[0].sim, sizeof cases[0].sim)) {
+            status[i] = spurdyn_case_simulate(&cases[i], &results[i], why, wsize);
+            continue;
+        }
+        if ((status[i] = case_model_build(&cases[i], &cm[i], why, wsize)))
+            continue;
+        idx[nb] = i;
+        models[nb++] = cm[i].model;
+    }
+    if ((st = spurdyn_batch_create(&cases[0].sim, lanes, &b)))
+        goto out;
+    spurdyn_batch_simulate(b, (size_t)nb, models, res, sts);
+    for (int k = 0; k < nb; k++) {
+        const int i = idx[k];
+        results[i] = res[k];
+        status[i] = sts[k];
+        if (reasons)
+            sim_reason(sts[k], &res[k], reasons + (size_t)i * rsize, rsize);
+    }
+out:
+    spurdyn_batch_destroy(b);
+    for (int i = 0; cm && i < n; i++)
+        case_model_free(&cm[i]);
+    free(cm);
+    free(models);
+    free(idx);
+    free(res);
+    free(sts);
+    return st;
+}
+
+/* Whether a design of the search may be simulated: its contact ratio (a
+ * geometry that cannot be computed is left to the simulation to report). */
+static bool contact_ratio_ok(const spurdyn_case *c, double min_eps, char *reason, size_t rsize)
+{
     spurdyn_geometry g;
     if (spurdyn_geometry_compute(&c->gear, &g, NULL) == SPURDYN_OK && g.contact_ratio < min_eps) {
         snprintf(reason, rsize, "contact ratio %.4f is below the required %.4f", g.contact_ratio,
                  min_eps);
-        return;
+        return false;
     }
-    spurdyn_sim_result r;
-    spurdyn_status st = spurdyn_case_simulate(c, &r, reason, rsize);
+    return true;
+}
+
+/* A simulated design of the search: value, rms, feasibility, convergence. */
+static void design_outcome(const spurdyn_optim_params *p, spurdyn_status st,
+                           const spurdyn_sim_result *r, double *value, double *rms, bool *feasible,
+                           bool *converged)
+{
     /* a geometry or relief that cannot be built is infeasible; a simulation
      * that fails is a feasible design with no value */
     *feasible = st != SPURDYN_ERR_GEOMETRY && st != SPURDYN_ERR_RANGE;
+    *value = INFINITY;
+    *rms = INFINITY;
+    *converged = false;
     if (st)
         return;
-    *value = objective_of(p, &r);
-    *rms = r.rms_accel[0];
-    *converged = r.converged;
+    *value = objective_of(p, r);
+    *rms = r->rms_accel[0];
+    *converged = r->converged;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -414,9 +512,21 @@ static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bo
     }
     bool feas = true, conv = true;
     char reason[160] = "";
-    /* draws and operating points are independent simulations: on the threads */
-#pragma omp parallel for schedule(dynamic, 1) if (n > 1)                                           \
-    num_threads(p->threads > 0 ? p->threads : omp_get_max_threads())
+    /* draws and operating points are independent simulations: each thread
+     * runs a contiguous share of them in the lanes of one batch */
+    enum { RS = 160 };
+    spurdyn_case *cs = malloc(sizeof *cs * (size_t)n);
+    spurdyn_sim_result *res = malloc(sizeof *res * (size_t)n);
+    spurdyn_status *sts = malloc(sizeof *sts * (size_t)n);
+    char *why = calloc((size_t)n, 2 * RS); /* per case: before, from the simulation */
+    int *slot = malloc(sizeof *slot * (size_t)n);
+    if (!cs || !res || !sts || !why || !slot) {
+        free(cs), free(res), free(sts), free(why), free(slot), free(val);
+        out->objective = INFINITY;
+        snprintf(out->reason, sizeof out->reason, "out of memory");
+        return;
+    }
+    int nsim = 0;
     for (int i = 0; i < n; i++) {
         spurdyn_case ci = c;
         int draw = i / npts, pt = i % npts;
@@ -426,17 +536,49 @@ static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bo
             ci.speed = p->point_speed[pt];
             ci.torque = p->point_torque[pt];
         }
-        bool f, cv;
-        char why[160] = "";
-        simulate_case(&ci, p->min_contact_ratio, p, &val[i], &rms[i], &f, &cv, why, sizeof why);
-#pragma omp critical(spurdyn_eval_merge)
-        {
-            if ((!f || !cv) && !reason[0])
-                snprintf(reason, sizeof reason, "%s", why);
-            feas = feas && f;
-            conv = conv && cv;
+        slot[i] = -1;
+        if (contact_ratio_ok(&ci, p->min_contact_ratio, why + (size_t)i * 2 * RS, RS))
+            cs[slot[i] = nsim++] = ci;
+    }
+    char *sim_why = why + RS; /* stride 2 RS: case k's simulation reason */
+    spurdyn_status failed = SPURDYN_OK;
+#pragma omp parallel num_threads(p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1)
+    {
+        const int t = omp_get_thread_num(), T = omp_get_num_threads();
+        const int lo = nsim * t / T, hi = nsim * (t + 1) / T;
+        char buf[16][RS];
+        for (int k0 = lo; k0 < hi; k0 += 16) {
+            const int m = hi - k0 < 16 ? hi - k0 : 16;
+            spurdyn_status st =
+                spurdyn_cases_simulate(cs + k0, m, c.lanes, res + k0, sts + k0, &buf[0][0], RS);
+            for (int k = 0; k < m; k++)
+                memcpy(sim_why + (size_t)(k0 + k) * 2 * RS, buf[k], RS);
+            if (st) {
+#pragma omp atomic write
+                failed = st;
+            }
         }
     }
+    /* in case order, as one simulation after another would give */
+    for (int i = 0; i < n; i++) {
+        bool f = false, cv = false;
+        const char *w = why + (size_t)i * 2 * RS;
+        val[i] = rms[i] = INFINITY;
+        if (slot[i] >= 0) {
+            const int k = slot[i];
+            design_outcome(p, failed ? failed : sts[k], &res[k], &val[i], &rms[i], &f, &cv);
+            w = failed ? spurdyn_status_message(failed) : sim_why + (size_t)k * 2 * RS;
+        }
+        if ((!f || !cv) && !reason[0])
+            snprintf(reason, sizeof reason, "%s", w);
+        feas = feas && f;
+        conv = conv && cv;
+    }
+    free(cs);
+    free(res);
+    free(sts);
+    free(why);
+    free(slot);
     out->feasible = feas;
     out->converged = conv;
     snprintf(out->reason, sizeof out->reason, "%s", reason);

@@ -98,42 +98,93 @@ double spurdyn_tolerance_limit(const double *tol, const double *q, int n, double
     return tol[n - 1];
 }
 
-spurdyn_status spurdyn_tolerance_draw(const spurdyn_case *base, double tolerance, bool pitted,
-                                      uint64_t seed, double *row, bool *converged)
+/* The draw's case, its row cleared but for the drawn errors' mean. */
+static spurdyn_status draw_case(const spurdyn_case *base, double tolerance, bool pitted,
+                                uint64_t seed, spurdyn_case *c, double *row)
 {
-    if (!base || !row || !(tolerance >= 0))
-        return SPURDYN_ERR_INVALID_ARG;
-    spurdyn_case c = *base;
-    c.errors.profile = tolerance;
-    c.errors.seed = seed;
-    c.defect.enabled = pitted;
+    *c = *base;
+    c->errors.profile = tolerance;
+    c->errors.seed = seed;
+    c->defect.enabled = pitted;
     for (int k = 0; k < SPURDYN_MC_NMETRICS; k++)
         row[k] = NAN;
-    if (converged)
-        *converged = false;
     /* the drawn errors themselves: a metric with a known mean */
-    int z1 = c.gear.teeth[0];
+    int z1 = c->gear.teeth[0];
     double *e = malloc(sizeof(double) * (size_t)z1);
     if (!e)
         return SPURDYN_ERR_NOMEM;
-    if (!spurdyn_profile_errors(&c.errors, z1, e)) {
+    if (!spurdyn_profile_errors(&c->errors, z1, e)) {
         double m = 0;
         for (int t = 0; t < z1; t++)
             m += e[t] / z1;
         row[SPURDYN_MC_TOOTH_ERROR] = m * 1e6;
     }
     free(e);
-    spurdyn_sim_result r;
-    char reason[160];
-    spurdyn_status st = spurdyn_case_simulate(&c, &r, reason, sizeof reason);
+    return SPURDYN_OK;
+}
+
+static void draw_row(const spurdyn_sim_result *r, double *row, bool *converged)
+{
+    if (converged)
+        *converged = r->converged;
+    row[SPURDYN_MC_RMS] = r->rms_accel[0];
+    row[SPURDYN_MC_PPDTE] = r->ppdte * 1e6;
+    row[SPURDYN_MC_KD] = r->dynamic_factor;
+}
+
+spurdyn_status spurdyn_tolerance_draw(const spurdyn_case *base, double tolerance, bool pitted,
+                                      uint64_t seed, double *row, bool *converged)
+{
+    if (!base || !row || !(tolerance >= 0))
+        return SPURDYN_ERR_INVALID_ARG;
+    if (converged)
+        *converged = false;
+    spurdyn_case c;
+    spurdyn_status st = draw_case(base, tolerance, pitted, seed, &c, row);
     if (st)
         return st;
-    if (converged)
-        *converged = r.converged;
-    row[SPURDYN_MC_RMS] = r.rms_accel[0];
-    row[SPURDYN_MC_PPDTE] = r.ppdte * 1e6;
-    row[SPURDYN_MC_KD] = r.dynamic_factor;
+    spurdyn_sim_result r;
+    char reason[160];
+    if ((st = spurdyn_case_simulate(&c, &r, reason, sizeof reason)))
+        return st;
+    draw_row(&r, row, converged);
     return SPURDYN_OK;
+}
+
+spurdyn_status spurdyn_tolerance_draws(const spurdyn_case *base, int n, const double *tolerance,
+                                       const bool *pitted, const uint64_t *seed, int lanes,
+                                       double *const *rows, bool *converged, spurdyn_status *status)
+{
+    if (!base || n < 0 || (n > 0 && (!tolerance || !pitted || !seed || !rows || !status)))
+        return SPURDYN_ERR_INVALID_ARG;
+    spurdyn_case *c = calloc((size_t)(n > 0 ? n : 1), sizeof *c);
+    spurdyn_sim_result *r = malloc(sizeof *r * (size_t)(n > 0 ? n : 1));
+    spurdyn_status *sim = malloc(sizeof *sim * (size_t)(n > 0 ? n : 1));
+    spurdyn_status st = SPURDYN_ERR_NOMEM;
+    if (!c || !r || !sim)
+        goto out;
+    for (int i = 0; i < n; i++) {
+        if (converged)
+            converged[i] = false;
+        if (!(tolerance[i] >= 0)) {
+            st = SPURDYN_ERR_INVALID_ARG;
+            goto out;
+        }
+        if ((st = draw_case(base, tolerance[i], pitted[i], seed[i], &c[i], rows[i])))
+            goto out;
+    }
+    if ((st = spurdyn_cases_simulate(c, n, lanes, r, sim, NULL, 0)))
+        goto out;
+    for (int i = 0; i < n; i++) {
+        status[i] = sim[i];
+        if (!sim[i])
+            draw_row(&r[i], rows[i], converged ? converged + i : NULL);
+    }
+out:
+    free(c);
+    free(r);
+    free(sim);
+    return st;
 }
 
 spurdyn_status spurdyn_mc_stats_compute(const double *samples, int draws, int failed,

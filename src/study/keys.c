@@ -29,6 +29,7 @@ const char *const spurdyn_choices_kind[] = {"simulate", "sweep",       "optimise
 const char *const spurdyn_choices_design[] = {"factorial", "lhs", NULL};
 const char *const spurdyn_choices_direction[] = {"both", "up", "down", NULL};
 const char *const spurdyn_choices_window[] = {"revolution", "period", NULL};
+const char *const spurdyn_choices_lanes[] = {"auto", "scalar", "4", "8", NULL};
 
 const spurdyn_key_info spurdyn_key_table[SPURDYN_KEY_COUNT] = {
 #define SPURDYN_KEY_ROW(id, sec, nm, kind, unit, lo, hi, def, ch, doc)                             \
