@@ -43,7 +43,7 @@ static double rate(const family *f, const spurdyn_sim_settings *s, int lanes, in
                 /* each thread takes a contiguous share of the designs */
                 int nt = omp_get_num_threads(), id = omp_get_thread_num();
                 int lo = N * id / nt, hi = N * (id + 1) / nt;
-                spurdyn_batch_simulate(b, (size_t)(hi - lo), f->m + lo, out + lo, NULL);
+                spurdyn_batch_simulate(b, (size_t)(hi - lo), f->m + lo, out + lo, NULL, NULL);
                 spurdyn_batch_destroy(b);
             }
         }

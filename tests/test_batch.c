@@ -62,7 +62,7 @@ static int compare(const char *what, design *d, const spurdyn_sim_settings *s, i
         models[i] = d[i].model;
     spurdyn_sim_result res[ND];
     spurdyn_status sts[ND];
-    spurdyn_batch_simulate(b, ND, models, res, sts);
+    spurdyn_batch_simulate(b, ND, models, res, NULL, sts);
     spurdyn_batch_stats bs;
     spurdyn_batch_stats_get(b, &bs);
     int bad = 0;
@@ -103,6 +103,51 @@ static void run_settings(const char *what, design *d, const spurdyn_sim_settings
     compare(what, d, s, 1, ref, ref_st);
 }
 
+/* Recorded windows: every lane's time series equals the scalar one. */
+static void records(design *d, const spurdyn_sim_settings *s)
+{
+    spurdyn_sim_record ref[ND], got[ND], *gp[ND];
+    const spurdyn_model *models[ND];
+    spurdyn_sim_result rr[ND], rb[ND];
+    int bad = 0;
+    for (int i = 0; i < ND; i++) {
+        size_t n = spurdyn_sim_record_length(d[i].model, s);
+        spurdyn_sim_record_alloc(&ref[i], n);
+        spurdyn_sim_record_alloc(&got[i], n);
+        gp[i] = &got[i];
+        models[i] = d[i].model;
+        spurdyn_simulate(d[i].model, s, NULL, &rr[i], &ref[i], NULL);
+    }
+    for (int lanes = 0; lanes <= 1; lanes++) {
+        spurdyn_batch *b;
+        spurdyn_batch_create(s, lanes, &b);
+        spurdyn_batch_simulate(b, ND, models, rb, gp, NULL);
+        spurdyn_batch_destroy(b);
+        for (int i = 0; i < ND; i++) {
+            size_t n = ref[i].n;
+            bool same = got[i].n == n && memcmp(&rb[i], &rr[i], sizeof rb[i]) == 0 &&
+                        !memcmp(got[i].t, ref[i].t, n * sizeof(double)) &&
+                        !memcmp(got[i].accel1, ref[i].accel1, n * sizeof(double)) &&
+                        !memcmp(got[i].accel2, ref[i].accel2, n * sizeof(double)) &&
+                        !memcmp(got[i].dte, ref[i].dte, n * sizeof(double)) &&
+                        !memcmp(got[i].dte_rate, ref[i].dte_rate, n * sizeof(double)) &&
+                        !memcmp(got[i].force, ref[i].force, n * sizeof(double)) &&
+                        !memcmp(got[i].contact, ref[i].contact, n * sizeof(int));
+            bad += !same;
+        }
+        ok(bad == 0,
+           "recorded windows, %s engine: all %d records and results equal the scalar path's bit "
+           "for "
+           "bit",
+           lanes ? "scalar" : "widest", ND);
+        bad = 0;
+    }
+    for (int i = 0; i < ND; i++) {
+        spurdyn_sim_record_free(&ref[i]);
+        spurdyn_sim_record_free(&got[i]);
+    }
+}
+
 int main(void)
 {
     design d[ND];
@@ -117,6 +162,9 @@ int main(void)
     s.one_period_window = false;
     s.shooting = true;
     run_settings("shooting", d, &s);
+
+    s.shooting = false;
+    records(d, &s);
 
     /* engines the batch does not vector: the scalar path whole */
     spurdyn_sim_settings a = d[0].c.sim;

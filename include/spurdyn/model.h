@@ -190,7 +190,7 @@ int spurdyn_model_rhs(double t, const double *y, double *dydt, void *ctx);
 typedef struct spurdyn_model_lane {
     double rb1, rb2, inv_T_m, roll_speed, c_over_k, backlash, c_mesh;
     double shaft_stiffness[2], c_t[2], bearing_stiffness[2], c_b[2];
-    double inv_I[4], inv_m[2], torque, load_torque;
+    double inv_I[4], inv_m[2], mass[2], torque, load_torque;
     double roll_A, base_pitch;                        /* the path's start and p_b [m] */
     double relief_length, relief_from_E, relief_to_A; /* L, roll_E - L, roll_A + L [m] */
     int relief_power;                                 /* 1 linear, 2 parabolic */

@@ -144,6 +144,15 @@ spurdyn_status spurdyn_point_simulate(const struct spurdyn_case *c,
                                       const spurdyn_point_layout *layout, double *record,
                                       char *reason, size_t reason_size);
 
+/* spurdyn_point_simulate for n points at once, on this thread: those with
+ * the first point's simulation settings run in the lanes of one
+ * spurdyn_batch (lanes: 0 the widest, 1 scalar, 4, 8); every record and
+ * status is exactly spurdyn_point_simulate's. Returns SPURDYN_OK, or an
+ * allocation or engine failure (then the records are not all filled). */
+spurdyn_status spurdyn_points_simulate(const struct spurdyn_case *const *cases, int n,
+                                       const spurdyn_point_layout *layout, int lanes,
+                                       double *const *records, spurdyn_status *status);
+
 /* ---- one point: the optimal relief (design tables) --------------------- */
 
 /* Rows of an optimised point: the baseline (x = 0, no relief), the classic

@@ -136,12 +136,15 @@ int spurdyn_batch_lanes(const spurdyn_batch *b);
 const char *spurdyn_batch_kernel(const spurdyn_batch *b); /* "scalar", "avx2", ... */
 
 /* Runs each model from its static equilibrium with the engine's settings:
- * results[i] and status[i] (may be NULL) are what spurdyn_simulate(models[i],
- * s, NULL, results + i, NULL, NULL) gives. Returns the first failing status
- * (SPURDYN_OK if none); every design is run regardless. */
+ * results[i], records[i] (records and its entries may be NULL) and
+ * status[i] (may be NULL) are what spurdyn_simulate(models[i], s, NULL,
+ * results + i, records[i], NULL) gives (a recorded window is observed by
+ * the scalar code). Returns the first failing status (SPURDYN_OK if none);
+ * every design is run regardless. */
 spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
                                       const spurdyn_model *const *models,
-                                      spurdyn_sim_result *results, spurdyn_status *status);
+                                      spurdyn_sim_result *results,
+                                      spurdyn_sim_record *const *records, spurdyn_status *status);
 
 typedef struct spurdyn_batch_stats {
     long designs, scalar_designs; /* designs run; of them on the scalar path whole */

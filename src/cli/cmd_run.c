@@ -41,6 +41,45 @@ static spurdyn_status sweep_eval(void *ctx, long point, double *rec)
     return st;
 }
 
+/* Sweep points in groups: their simulations share the lanes of a batch. */
+static void sweep_eval_group(void *ctx, const long *points, int n, double *const *recs,
+                             spurdyn_status *status)
+{
+    const sweep_ctx *c = ctx;
+    spurdyn_case *cs = malloc(sizeof *cs * (size_t)n);
+    const spurdyn_case **cp = malloc(sizeof *cp * (size_t)n);
+    double **rp = malloc(sizeof *rp * (size_t)n);
+    int *at = malloc(sizeof *at * (size_t)n);
+    spurdyn_status *st = malloc(sizeof *st * (size_t)n);
+    if (!cs || !cp || !rp || !at || !st) {
+        for (int k = 0; k < n; k++)
+            status[k] = SPURDYN_ERR_NOMEM;
+        goto out;
+    }
+    int m = 0;
+    for (int k = 0; k < n; k++) {
+        spurdyn_study *s;
+        if ((status[k] = spurdyn_study_copy(c->study, &s)))
+            continue;
+        if (!(status[k] = spurdyn_plan_apply(c->plan, points[k], s, NULL)) &&
+            !(status[k] = spurdyn_study_resolve(s, &cs[m], NULL))) {
+            cp[m] = &cs[m];
+            rp[m] = recs[k];
+            at[m++] = k;
+        }
+        spurdyn_study_destroy(s);
+    }
+    spurdyn_status all = spurdyn_points_simulate(cp, m, &c->layout, m ? cs[0].lanes : 0, rp, st);
+    for (int q = 0; q < m; q++)
+        status[at[q]] = all ? all : st[q];
+out:
+    free(cs);
+    free(cp);
+    free(rp);
+    free(at);
+    free(st);
+}
+
 /* ---- text helpers ------------------------------------------------------ */
 
 /* "operation.speed_rpm" -> "operation_speed_rpm" (CSV headers). */
@@ -512,6 +551,8 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
                       .npoints = spurdyn_plan_points(plan),
                       .record_len = table ? SPURDYN_TABLE_RECORD : ctx.layout.length,
                       .eval = sweep_eval,
+                      .eval_group = table ? NULL : sweep_eval_group,
+                      .group = 16,
                       .ctx = &ctx,
                       .threads = (int)spurdyn_study_value(study, "sweep.threads")};
     so.pts = &pts;

@@ -864,6 +864,7 @@ void spurdyn_model_lane_get(const spurdyn_model *m, spurdyn_model_lane *o)
         o->bearing_stiffness[i] = m->sys.bearing_stiffness[i];
         o->c_b[i] = m->c_b[i];
         o->inv_m[i] = m->inv_m[i];
+        o->mass[i] = m->sys.mass[i];
     }
     for (int i = 0; i < 4; i++)
         o->inv_I[i] = m->inv_I[i];

@@ -404,7 +404,7 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
     }
     if ((st = spurdyn_batch_create(&cases[0].sim, lanes, &b)))
         goto out;
-    spurdyn_batch_simulate(b, (size_t)nb, models, res, sts);
+    spurdyn_batch_simulate(b, (size_t)nb, models, res, NULL, sts);
     for (int k = 0; k < nb; k++) {
         const int i = idx[k];
         results[i] = res[k];

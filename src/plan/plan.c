@@ -590,9 +590,25 @@ static spurdyn_status build(const spurdyn_case *c, model_set *m, char *reason, s
     return st;
 }
 
-spurdyn_status spurdyn_point_simulate(const spurdyn_case *c, const spurdyn_point_layout *layout,
-                                      double *rec, char *reason, size_t rs)
+/* A point under way: its model, settings and record. */
+typedef struct point_run {
+    model_set ms;
+    spurdyn_sim_settings sim;
+    spurdyn_sim_record r;
+    spurdyn_sim_result res;
+} point_run;
+
+static void point_free(point_run *pr)
 {
+    spurdyn_sim_record_free(&pr->r);
+    model_set_free(&pr->ms);
+}
+
+/* The point's layout check, model and record; on failure the reason. */
+static spurdyn_status point_begin(const spurdyn_case *c, const spurdyn_point_layout *layout,
+                                  point_run *pr, char *reason, size_t rs)
+{
+    memset(pr, 0, sizeof *pr);
     spurdyn_point_layout mine;
     spurdyn_point_layout_of(c, layout->spectra, layout->traces, &mine);
     if (mine.length != layout->length) {
@@ -601,27 +617,32 @@ spurdyn_status spurdyn_point_simulate(const spurdyn_case *c, const spurdyn_point
                  "do not sweep gear.z1, solver.steps_per_mesh or [signal] keys");
         return SPURDYN_ERR_UNSUPPORTED;
     }
-    model_set ms;
-    spurdyn_status st = build(c, &ms, reason, rs);
-    if (st) {
-        model_set_free(&ms);
+    spurdyn_status st = build(c, &pr->ms, reason, rs);
+    if (st)
         return st;
-    }
-    spurdyn_sim_settings sim = c->sim;
+    pr->sim = c->sim;
     if (layout->spectra)
-        sim.window_revolutions = c->signal_revolutions;
-    size_t n = spurdyn_sim_record_length(ms.model, &sim);
-    spurdyn_sim_record r;
-    spurdyn_sim_result res;
-    spurdyn_spectrum *sp = NULL;
-    if (spurdyn_sim_record_alloc(&r, n)) {
-        st = SPURDYN_ERR_NOMEM;
+        pr->sim.window_revolutions = c->signal_revolutions;
+    size_t n = spurdyn_sim_record_length(pr->ms.model, &pr->sim);
+    if (spurdyn_sim_record_alloc(&pr->r, n)) {
         snprintf(reason, rs, "out of memory for a record of %zu samples", n);
-        goto done;
+        return SPURDYN_ERR_NOMEM;
     }
-    if ((st = spurdyn_simulate(ms.model, &sim, NULL, &res, &r, NULL))) {
+    return SPURDYN_OK;
+}
+
+/* The record of a simulated point (st: the simulation's status). */
+static spurdyn_status point_end(const spurdyn_case *c, const spurdyn_point_layout *layout,
+                                point_run *pr, spurdyn_status st, double *rec, char *reason,
+                                size_t rs)
+{
+    const spurdyn_sim_result res = pr->res;
+    const spurdyn_sim_record r = pr->r;
+    const spurdyn_sim_settings sim = pr->sim;
+    spurdyn_spectrum *sp = NULL;
+    if (st) {
         snprintf(reason, rs, "%.150s", res.reason);
-        goto done;
+        return st;
     }
     if (!res.converged)
         snprintf(reason, rs, "%.150s", res.reason);
@@ -677,8 +698,78 @@ spurdyn_status spurdyn_point_simulate(const spurdyn_case *c, const spurdyn_point
     }
 done:
     spurdyn_spectrum_destroy(sp);
-    spurdyn_sim_record_free(&r);
-    model_set_free(&ms);
+    return st;
+}
+
+spurdyn_status spurdyn_point_simulate(const spurdyn_case *c, const spurdyn_point_layout *layout,
+                                      double *rec, char *reason, size_t rs)
+{
+    point_run pr;
+    spurdyn_status st = point_begin(c, layout, &pr, reason, rs);
+    if (!st) {
+        st = spurdyn_simulate(pr.ms.model, &pr.sim, NULL, &pr.res, &pr.r, NULL);
+        st = point_end(c, layout, &pr, st, rec, reason, rs);
+    }
+    point_free(&pr);
+    return st;
+}
+
+spurdyn_status spurdyn_points_simulate(const spurdyn_case *const *cases, int n,
+                                       const spurdyn_point_layout *layout, int lanes,
+                                       double *const *recs, spurdyn_status *status)
+{
+    if (n < 0 || (n > 0 && (!cases || !layout || !recs || !status)))
+        return SPURDYN_ERR_INVALID_ARG;
+    point_run *pr = calloc((size_t)(n > 0 ? n : 1), sizeof *pr);
+    const spurdyn_model **models = calloc((size_t)(n > 0 ? n : 1), sizeof *models);
+    spurdyn_sim_result *res = calloc((size_t)(n > 0 ? n : 1), sizeof *res);
+    spurdyn_sim_record **rp = calloc((size_t)(n > 0 ? n : 1), sizeof *rp);
+    spurdyn_status *sts = calloc((size_t)(n > 0 ? n : 1), sizeof *sts);
+    int *idx = calloc((size_t)(n > 0 ? n : 1), sizeof *idx);
+    spurdyn_batch *b = NULL;
+    spurdyn_status st = SPURDYN_ERR_NOMEM;
+    char reason[200];
+    if (!pr || !models || !res || !rp || !sts || !idx)
+        goto out;
+    /* the points with the first one's settings share the lanes of a batch */
+    int nb = 0, first = -1;
+    for (int i = 0; i < n; i++) {
+        if ((status[i] = point_begin(cases[i], layout, &pr[i], reason, sizeof reason)))
+            continue;
+        if (first < 0)
+            first = i;
+        if (memcmp(&pr[i].sim, &pr[first].sim, sizeof pr[i].sim)) {
+            status[i] =
+                spurdyn_simulate(pr[i].ms.model, &pr[i].sim, NULL, &pr[i].res, &pr[i].r, NULL);
+            status[i] =
+                point_end(cases[i], layout, &pr[i], status[i], recs[i], reason, sizeof reason);
+            continue;
+        }
+        idx[nb] = i;
+        models[nb] = pr[i].ms.model;
+        rp[nb++] = &pr[i].r;
+    }
+    st = SPURDYN_OK;
+    if (nb == 0)
+        goto out;
+    if ((st = spurdyn_batch_create(&pr[first].sim, nb > 1 ? lanes : 1, &b)))
+        goto out;
+    spurdyn_batch_simulate(b, (size_t)nb, models, res, rp, sts);
+    for (int k = 0; k < nb; k++) {
+        const int i = idx[k];
+        pr[i].res = res[k];
+        status[i] = point_end(cases[i], layout, &pr[i], sts[k], recs[i], reason, sizeof reason);
+    }
+out:
+    spurdyn_batch_destroy(b);
+    for (int i = 0; pr && i < n; i++)
+        point_free(&pr[i]);
+    free(pr);
+    free(models);
+    free(res);
+    free(rp);
+    free(sts);
+    free(idx);
     return st;
 }
 

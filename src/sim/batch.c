@@ -144,6 +144,8 @@ static void load_lane(spurdyn_batch *b, int l)
     p->inv_I3[l] = c.inv_I[3];
     p->inv_m0[l] = c.inv_m[0];
     p->inv_m1[l] = c.inv_m[1];
+    p->mass0[l] = c.mass[0];
+    p->mass1[l] = c.mass[1];
     p->torque[l] = c.torque;
     p->load_torque[l] = c.load_torque;
     p->roll_A[l] = c.roll_A;
@@ -225,14 +227,14 @@ static spurdyn_status begin_advance(spurdyn_batch *b, int l)
 /* Starts design i in lane l; false if the lane kernel cannot take it (then
  * the caller runs it on the scalar path). */
 static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i,
-                       spurdyn_sim_result *res, spurdyn_status *status)
+                       spurdyn_sim_result *res, spurdyn_sim_record *record, spurdyn_status *status)
 {
     spurdyn_model_lane c;
     spurdyn_model_lane_get(m, &c);
     if (c.pairs > LANE_PAIRS)
         return false;
     sim_job *j = &b->job[l];
-    spurdyn_status st = sim_job_start(j, m, &b->s, NULL, res, NULL, NULL);
+    spurdyn_status st = sim_job_start(j, m, &b->s, NULL, res, record, NULL);
     if (!st && !spurdyn_model_run_fast(&j->run)) {
         sim_job_free(j);
         return false;
@@ -345,9 +347,12 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
                 outputs = true;
             }
             if (p->out_offgrid[l] == 0.0) {
-                j->obs.dmin = fmin(j->obs.dmin, p->dte[l]);
-                j->obs.dmax = fmax(j->obs.dmax, p->dte[l]);
-                j->obs.fmax = fmax(j->obs.fmax, p->force[l]);
+                const spurdyn_model_output o = {.accel = {p->accel1[l], p->accel2[l]},
+                                                .dte = p->dte[l],
+                                                .dte_rate = p->dte_rate[l],
+                                                .force = p->force[l],
+                                                .contact = (int)p->contact[l]};
+                sim_job_observe_output(&j->obs, tb, &o);
                 continue;
             }
         }
@@ -371,7 +376,9 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
 
 spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
                                       const spurdyn_model *const *models,
-                                      spurdyn_sim_result *results, spurdyn_status *status_out)
+                                      spurdyn_sim_result *results,
+                                      spurdyn_sim_record *const *records,
+                                      spurdyn_status *status_out)
 {
     if (!b || (n && (!models || !results)))
         return SPURDYN_ERR_INVALID_ARG;
@@ -386,9 +393,10 @@ spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
                 size_t i = next++;
                 status[i] = SPURDYN_OK;
                 b->stats.designs++;
-                if (!start_lane(b, l, models[i], i, results + i, status + i)) {
+                spurdyn_sim_record *rec = records ? records[i] : NULL;
+                if (!start_lane(b, l, models[i], i, results + i, rec, status + i)) {
                     b->stats.scalar_designs++;
-                    status[i] = spurdyn_simulate(models[i], &b->s, NULL, results + i, NULL, NULL);
+                    status[i] = spurdyn_simulate(models[i], &b->s, NULL, results + i, rec, NULL);
                 }
             }
             any = any || b->busy[l];
@@ -397,8 +405,8 @@ spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
             for (; next < n; next++) {
                 b->stats.designs++;
                 b->stats.scalar_designs++;
-                status[next] =
-                    spurdyn_simulate(models[next], &b->s, NULL, results + next, NULL, NULL);
+                status[next] = spurdyn_simulate(models[next], &b->s, NULL, results + next,
+                                                records ? records[next] : NULL, NULL);
             }
         if (!any)
             break;

@@ -58,7 +58,10 @@ spurdyn_status sim_job_start(sim_job *j, const spurdyn_model *m, const spurdyn_s
  * phase SIM_DONE with the results filled in. */
 spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st);
 void sim_job_free(sim_job *j);
-/* The window's observer (ctx: sim_window_obs). */
+/* The window's observer (ctx: sim_window_obs): the outputs at (t, y) by
+ * spurdyn_model_sample_at, then sim_job_observe_output. */
 int sim_job_observe(double t, const double *y, void *ctx);
+/* Takes the outputs at t into the window's extremes and record. */
+void sim_job_observe_output(sim_window_obs *o, double t, const spurdyn_model_output *out);
 
 #endif

@@ -38,7 +38,7 @@ typedef struct lane_pack {
     /* the designs' constants */
     lane_vec rb1, rb2, inv_T_m, roll_speed, c_over_k, backlash, c_mesh;
     lane_vec kt0, kt1, ct0, ct1, kb0, kb1, cb0, cb1;
-    lane_vec inv_I0, inv_I1, inv_I2, inv_I3, inv_m0, inv_m1, torque, load_torque;
+    lane_vec inv_I0, inv_I1, inv_I2, inv_I3, inv_m0, inv_m1, mass0, mass1, torque, load_torque;
     lane_vec roll_A, base_pitch, relief_length, relief_from_E, relief_to_A, relief_power;
     lane_vec np; /* the model's most pairs: events 0 .. np - 1, backlash after */
     /* the segment each lane's step lies in */
@@ -53,8 +53,8 @@ typedef struct lane_pack {
     double g0[LANE_PAIRS + 1][LANES_MAX], g1[LANE_PAIRS + 1][LANES_MAX];
     lane_vec offgrid; /* nonzero: a stage left the grid or the lead's row */
     lane_vec commit;  /* set by the driver: y = trial for these lanes */
-    /* outputs at (tb, y) for the window's observer */
-    lane_vec dte, force, out_offgrid;
+    /* outputs at (tb, y) for the window's observer (spurdyn_model_output_at) */
+    lane_vec dte, dte_rate, force, contact, accel1, accel2, out_offgrid;
 } lane_pack;
 
 typedef struct lane_kernel {
@@ -62,7 +62,7 @@ typedef struct lane_kernel {
     const char *name;
     void (*step)(lane_pack *p);   /* trial, g0, g1, offgrid from y over [ta, tb] */
     void (*commit)(lane_pack *p); /* y = trial where commit */
-    void (*output)(lane_pack *p); /* dte, force, out_offgrid at (tb, y) */
+    void (*output)(lane_pack *p); /* the outputs and out_offgrid at (tb, y) */
 } lane_kernel;
 
 /* The kernels built for this machine's instruction sets (NULL if not). */

@@ -202,6 +202,8 @@ static void commit(lane_pack *p)
         W(p->y[i]) = sel(m, V(p->trial[i]), V(p->y[i]));
 }
 
+/* spurdyn_model_output_at inside the step's segment: mesh_force_impl on the
+ * grid gives rhs_fast's force (the absent eccentricity and pulse add +0.0). */
 static void output(lane_pack *p)
 {
     consts c;
@@ -211,8 +213,13 @@ static void output(lane_pack *p)
         y[i] = V(p->y[i]);
     const int row = grid_row(p, &c, V(p->tb), &off);
     W(p->out_offgrid) = off;
-    W(p->force) = mesh_force(&c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
+    const vd F = mesh_force(&c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
+    W(p->force) = F;
+    W(p->contact) = contact;
     W(p->dte) = delta_of(&c, y, 1, 2, 5, 4);
+    W(p->dte_rate) = delta_of(&c, y, 7, 8, 11, 10);
+    W(p->accel1) = (F - c.cb0 * y[10] - c.kb0 * y[4]) / V(p->mass0);
+    W(p->accel2) = (-F - c.cb1 * y[11] - c.kb1 * y[5]) / V(p->mass1);
 }
 
 #define STR2(x) #x

@@ -99,26 +99,31 @@ size_t spurdyn_sim_record_length(const spurdyn_model *m, const spurdyn_sim_setti
     return (size_t)(z1 * s->steps_per_mesh) * (size_t)s->window_revolutions + 1;
 }
 
+void sim_job_observe_output(sim_window_obs *o, double t, const spurdyn_model_output *out)
+{
+    o->dmin = fmin(o->dmin, out->dte);
+    o->dmax = fmax(o->dmax, out->dte);
+    o->fmax = fmax(o->fmax, out->force);
+    spurdyn_sim_record *r = o->rec;
+    if (r && r->n < r->capacity && t <= o->t_rec_end * (1.0 + 1e-12)) {
+        r->t[r->n] = t;
+        r->accel1[r->n] = out->accel[0];
+        r->accel2[r->n] = out->accel[1];
+        r->dte[r->n] = out->dte;
+        r->force[r->n] = out->force;
+        r->contact[r->n] = out->contact;
+        if (r->dte_rate)
+            r->dte_rate[r->n] = out->dte_rate;
+        r->n++;
+    }
+}
+
 int sim_job_observe(double t, const double *y, void *ctx)
 {
     sim_window_obs *o = ctx;
     spurdyn_model_output out;
     spurdyn_model_sample_at(o->run, t, y, &out);
-    o->dmin = fmin(o->dmin, out.dte);
-    o->dmax = fmax(o->dmax, out.dte);
-    o->fmax = fmax(o->fmax, out.force);
-    spurdyn_sim_record *r = o->rec;
-    if (r && r->n < r->capacity && t <= o->t_rec_end * (1.0 + 1e-12)) {
-        r->t[r->n] = t;
-        r->accel1[r->n] = out.accel[0];
-        r->accel2[r->n] = out.accel[1];
-        r->dte[r->n] = out.dte;
-        r->force[r->n] = out.force;
-        r->contact[r->n] = out.contact;
-        if (r->dte_rate)
-            r->dte_rate[r->n] = out.dte_rate;
-        r->n++;
-    }
+    sim_job_observe_output(o, t, &out);
     return 0;
 }
 
