@@ -1,23 +1,38 @@
 #!/usr/bin/env bash
-# Benchmark (issue 6): a 1000-draw tolerance study of case A (one level, per-
-# tooth errors, so the revolution period) on 2 threads, its draws per second,
-# and the speed-up from 1 to 2 threads. Prints a table.
+# Benchmark (issues 6 and 8): a 1000-draw tolerance study of case A (one
+# level, per-tooth errors, so the revolution period): draws per second on 2
+# threads with the draws in vector lanes (solver.lanes = auto) and on the
+# scalar path (solver.lanes = scalar), the lane speed-up, the outputs
+# compared byte for byte, and the speed-up from 1 to 2 threads. Prints a
+# table.
 set -eu
 spurdyn=${1:?usage: bench_tolerance.sh path/to/spurdyn}
 args=(tolerance --tolerances 10 --draws 1000 --set errors.variation=0.8 --quiet --json)
-t0=$(date +%s.%N)
-OMP_NUM_THREADS=2 "$spurdyn" "${args[@]}" >/dev/null
-t1=$(date +%s.%N)
-OMP_NUM_THREADS=1 "$spurdyn" "${args[@]}" >/dev/null
-t2=$(date +%s.%N)
-python3 - "$t0" "$t1" "$t2" <<'PY'
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+run() { # run THREADS LANES -> seconds
+    local t0 t1
+    t0=$(date +%s.%N)
+    OMP_NUM_THREADS=$1 "$spurdyn" "${args[@]}" --set solver.lanes=$2 >"$out/$1-$2.json"
+    t1=$(date +%s.%N)
+    echo "$t0 $t1"
+}
+a=$(run 2 auto)
+s=$(run 2 scalar)
+o=$(run 1 auto)
+same=$(cmp -s "$out/2-auto.json" "$out/2-scalar.json" && cmp -s "$out/2-auto.json" \
+    "$out/1-auto.json" && echo yes || echo NO)
+python3 - $a $s $o "$same" <<'PY'
 import sys
-t0, t1, t2 = map(float, sys.argv[1:])
-two, one = t1 - t0, t2 - t1
+a0, a1, s0, s1, o0, o1 = map(float, sys.argv[1:7])
+two, scalar, one = a1 - a0, s1 - s0, o1 - o0
 print("spurdyn tolerance benchmark: case A, e = 10 um, d = 0.8, 1000 draws")
-print("%-40s %10s %10s" % ("quantity", "measured", "target"))
-print("%-40s %8.2f s %10s" % ("1000 draws on 2 threads", two, "< 5 s"))
-print("%-40s %8.0f /s %10s" % ("draws per second (2 threads)", 1000 / two, ""))
-print("%-40s %8.2f s %10s" % ("1000 draws on 1 thread", one, ""))
-print("%-40s %10.2f %10s" % ("speed-up 1 -> 2 threads", one / two, ">= 1.8"))
+print("%-52s %10s %10s" % ("quantity", "measured", "target"))
+print("%-52s %8.2f s %10s" % ("1000 draws on 2 threads, lanes (solver.lanes = auto)", two, "< 5 s"))
+print("%-52s %8.0f /s %10s" % ("draws per second (2 threads, lanes)", 1000 / two, ""))
+print("%-52s %8.2f s %10s" % ("1000 draws on 2 threads, scalar path", scalar, ""))
+print("%-52s %10.2f %10s" % ("speed-up scalar -> lanes (2 threads)", scalar / two, ""))
+print("%-52s %8.2f s %10s" % ("1000 draws on 1 thread, lanes", one, ""))
+print("%-52s %10.2f %10s" % ("speed-up 1 -> 2 threads", one / two, ">= 1.8"))
+print("%-52s %10s %10s" % ("outputs byte-identical (lanes, scalar, 1 thread)", sys.argv[7], "yes"))
 PY
