@@ -148,6 +148,19 @@ struct spurdyn_case; /* study.h: the base case the designs vary from */
 spurdyn_status spurdyn_case_simulate(const struct spurdyn_case *c, spurdyn_sim_result *r,
                                      char *reason, size_t reason_size);
 
+/* A case's model and what it is built from (geometry checked). build
+ * returns SPURDYN_ERR_GEOMETRY for a failed geometry check, else the
+ * failing module's status, with the reason; free accepts any state. */
+typedef struct spurdyn_case_model {
+    spurdyn_mesh_table *table;
+    spurdyn_contact *contact;
+    spurdyn_model *model;
+} spurdyn_case_model;
+
+spurdyn_status spurdyn_case_model_build(const struct spurdyn_case *c, spurdyn_case_model *cm,
+                                        char *reason, size_t reason_size);
+void spurdyn_case_model_free(spurdyn_case_model *cm);
+
 /* spurdyn_case_simulate for n cases at once, on this thread: the cases
  * with the first case's simulation settings run in the lanes of one
  * spurdyn_batch (lanes as there: 0 the widest, 1 scalar), the others one by

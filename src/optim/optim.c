@@ -298,14 +298,7 @@ static double objective_of(const spurdyn_optim_params *p, const spurdyn_sim_resu
     return NAN;
 }
 
-/* A case's model and what it is built from. */
-typedef struct case_model {
-    spurdyn_mesh_table *table;
-    spurdyn_contact *contact;
-    spurdyn_model *model;
-} case_model;
-
-static void case_model_free(case_model *cm)
+void spurdyn_case_model_free(spurdyn_case_model *cm)
 {
     spurdyn_model_destroy(cm->model);
     spurdyn_contact_destroy(cm->contact);
@@ -313,9 +306,8 @@ static void case_model_free(case_model *cm)
     memset(cm, 0, sizeof *cm);
 }
 
-/* Builds the case's model; on failure the status and reason. */
-static spurdyn_status case_model_build(const spurdyn_case *c, case_model *cm, char *reason,
-                                       size_t rsize)
+spurdyn_status spurdyn_case_model_build(const spurdyn_case *c, spurdyn_case_model *cm, char *reason,
+                                        size_t rsize)
 {
     memset(cm, 0, sizeof *cm);
     spurdyn_geometry g;
@@ -332,7 +324,7 @@ static spurdyn_status case_model_build(const spurdyn_case *c, case_model *cm, ch
         (st = spurdyn_model_create(cm->contact, &c->system, &c->defect, c->speed, c->torque,
                                    &cm->model, &d))) {
         snprintf(reason, rsize, "%.150s", d.message);
-        case_model_free(cm);
+        spurdyn_case_model_free(cm);
     }
     return st;
 }
@@ -348,13 +340,13 @@ spurdyn_status spurdyn_case_simulate(const spurdyn_case *c, spurdyn_sim_result *
                                      size_t rsize)
 {
     memset(r, 0, sizeof *r);
-    case_model cm;
-    spurdyn_status st = case_model_build(c, &cm, reason, rsize);
+    spurdyn_case_model cm;
+    spurdyn_status st = spurdyn_case_model_build(c, &cm, reason, rsize);
     if (st)
         return st;
     st = spurdyn_simulate(cm.model, &c->sim, NULL, r, NULL, NULL);
     sim_reason(st, r, reason, rsize);
-    case_model_free(&cm);
+    spurdyn_case_model_free(&cm);
     return st;
 }
 
@@ -376,7 +368,7 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
         return SPURDYN_OK;
     }
     char scratch[160];
-    case_model *cm = calloc((size_t)n, sizeof *cm);
+    spurdyn_case_model *cm = calloc((size_t)n, sizeof *cm);
     const spurdyn_model **models = calloc((size_t)n, sizeof *models);
     int *idx = calloc((size_t)n, sizeof *idx);
     spurdyn_sim_result *res = calloc((size_t)n, sizeof *res);
@@ -397,7 +389,7 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
             status[i] = spurdyn_case_simulate(&cases[i], &results[i], why, wsize);
             continue;
         }
-        if ((status[i] = case_model_build(&cases[i], &cm[i], why, wsize)))
+        if ((status[i] = spurdyn_case_model_build(&cases[i], &cm[i], why, wsize)))
             continue;
         idx[nb] = i;
         models[nb++] = cm[i].model;
@@ -415,7 +407,7 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
 out:
     spurdyn_batch_destroy(b);
     for (int i = 0; cm && i < n; i++)
-        case_model_free(&cm[i]);
+        spurdyn_case_model_free(&cm[i]);
     free(cm);
     free(models);
     free(idx);

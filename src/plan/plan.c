@@ -557,42 +557,9 @@ void spurdyn_point_layout_of(const spurdyn_case *c, bool spectra, bool traces,
     out->length = SPURDYN_M_COUNT + out->nfreq + out->ntrace;
 }
 
-typedef struct model_set {
-    spurdyn_mesh_table *table;
-    spurdyn_contact *contact;
-    spurdyn_model *model;
-} model_set;
-
-static void model_set_free(model_set *m)
-{
-    spurdyn_model_destroy(m->model);
-    spurdyn_contact_destroy(m->contact);
-    spurdyn_mesh_table_destroy(m->table);
-}
-
-static spurdyn_status build(const spurdyn_case *c, model_set *m, char *reason, size_t rs)
-{
-    memset(m, 0, sizeof *m);
-    spurdyn_geometry g;
-    spurdyn_diagnostic d;
-    spurdyn_diagnostic_clear(&d);
-    spurdyn_status st;
-    if ((st = spurdyn_geometry_compute(&c->gear, &g, &d)) ||
-        (st = spurdyn_geometry_check(&g, &d))) {
-        snprintf(reason, rs, "%.150s", d.message);
-        return SPURDYN_ERR_GEOMETRY;
-    }
-    if ((st = spurdyn_mesh_table_create(&g, &c->mesh, &m->table, &d)) ||
-        (st = spurdyn_contact_create(m->table, &c->relief, &c->errors, &m->contact, &d)) ||
-        (st = spurdyn_model_create(m->contact, &c->system, &c->defect, c->speed, c->torque,
-                                   &m->model, &d)))
-        snprintf(reason, rs, "%.150s", d.message);
-    return st;
-}
-
 /* A point under way: its model, settings and record. */
 typedef struct point_run {
-    model_set ms;
+    spurdyn_case_model ms;
     spurdyn_sim_settings sim;
     spurdyn_sim_record r;
     spurdyn_sim_result res;
@@ -601,7 +568,7 @@ typedef struct point_run {
 static void point_free(point_run *pr)
 {
     spurdyn_sim_record_free(&pr->r);
-    model_set_free(&pr->ms);
+    spurdyn_case_model_free(&pr->ms);
 }
 
 /* The point's layout check, model and record; on failure the reason. */
@@ -617,7 +584,7 @@ static spurdyn_status point_begin(const spurdyn_case *c, const spurdyn_point_lay
                  "do not sweep gear.z1, solver.steps_per_mesh or [signal] keys");
         return SPURDYN_ERR_UNSUPPORTED;
     }
-    spurdyn_status st = build(c, &pr->ms, reason, rs);
+    spurdyn_status st = spurdyn_case_model_build(c, &pr->ms, reason, rs);
     if (st)
         return st;
     pr->sim = c->sim;
