@@ -8,11 +8,17 @@
  * resonance), torque (contact loss, back-flank events), per-tooth profile
  * errors, and include designs the kernel cannot take (pitting,
  * eccentricity, ISO stiffness), which run the scalar path inside the batch;
- * more designs than lanes, so lanes are refilled. */
+ * more designs than lanes, so lanes are refilled; recorded windows; and the
+ * callers' groups (Monte Carlo draws, sweep points with spectra and traces)
+ * against their one-at-a-time functions. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "design.h"
+#include "spurdyn/optim.h"
+#include "spurdyn/plan.h"
+#include "spurdyn/tolerance.h"
 #include "tap.h"
 
 #define SETS(...) ((const char *const[]){__VA_ARGS__, NULL})
@@ -148,6 +154,64 @@ static void records(design *d, const spurdyn_sim_settings *s)
     }
 }
 
+/* The callers' groups: Monte Carlo draws and sweep points through the lanes
+ * give the one-at-a-time functions' rows and records exactly. */
+static void groups(const design *d0)
+{
+    enum { NDRAW = 12 };
+    double rows_one[NDRAW][SPURDYN_MC_NMETRICS], rows_lanes[NDRAW][SPURDYN_MC_NMETRICS];
+    double *rp[NDRAW], tol[NDRAW];
+    bool pitted[NDRAW], conv_one[NDRAW], conv_lanes[NDRAW];
+    uint64_t seed[NDRAW];
+    spurdyn_status st_one[NDRAW], st_lanes[NDRAW];
+    for (int i = 0; i < NDRAW; i++) {
+        tol[i] = (5.0 + i) * 1e-6;
+        pitted[i] = i % 4 == 3; /* a pitted draw runs scalar inside the batch */
+        seed[i] = 7 + (uint64_t)i;
+        rp[i] = rows_lanes[i];
+        st_one[i] =
+            spurdyn_tolerance_draw(&d0->c, tol[i], pitted[i], seed[i], rows_one[i], &conv_one[i]);
+    }
+    spurdyn_status all =
+        spurdyn_tolerance_draws(&d0->c, NDRAW, tol, pitted, seed, 0, rp, conv_lanes, st_lanes);
+    ok(all == SPURDYN_OK && !memcmp(rows_one, rows_lanes, sizeof rows_one) &&
+           !memcmp(conv_one, conv_lanes, sizeof conv_one) &&
+           !memcmp(st_one, st_lanes, sizeof st_one),
+       "%d Monte Carlo draws in lanes (every 4th pitted): rows equal one-at-a-time draws bit for "
+       "bit",
+       NDRAW);
+
+    enum { NPT = 6 };
+    spurdyn_case cs[NPT];
+    const spurdyn_case *cp[NPT];
+    spurdyn_point_layout layout;
+    spurdyn_point_layout_of(&d0->c, true, true, &layout);
+    double *one = calloc(NPT * layout.length, sizeof(double));
+    double *lanes = calloc(NPT * layout.length, sizeof(double));
+    double *lp[NPT];
+    spurdyn_status s1[NPT], s2[NPT];
+    char reason[200];
+    for (int i = 0; i < NPT; i++) {
+        cs[i] = d0->c;
+        cs[i].speed = d0->c.speed * (1.0 + 0.5 * i); /* lanes on different mesh periods */
+        cs[i].relief.amount = 2e-6 * i;
+        cp[i] = &cs[i];
+        lp[i] = lanes + (size_t)i * layout.length;
+        for (size_t q = 0; q < layout.length; q++)
+            one[(size_t)i * layout.length + q] = lanes[(size_t)i * layout.length + q] = NAN;
+        s1[i] = spurdyn_point_simulate(&cs[i], &layout, one + (size_t)i * layout.length, reason,
+                                       sizeof reason);
+    }
+    all = spurdyn_points_simulate(cp, NPT, &layout, 0, lp, s2);
+    ok(all == SPURDYN_OK && !memcmp(one, lanes, sizeof(double) * NPT * layout.length) &&
+           !memcmp(s1, s2, sizeof s1),
+       "%d sweep points (speeds 1 .. 3.5 x, relief 0 .. 10 um) with spectra and traces in lanes: "
+       "records equal one-at-a-time points bit for bit (%zu values each)",
+       NPT, layout.length);
+    free(one);
+    free(lanes);
+}
+
 int main(void)
 {
     design d[ND];
@@ -162,9 +226,15 @@ int main(void)
     s.one_period_window = false;
     s.shooting = true;
     run_settings("shooting", d, &s);
-
     s.shooting = false;
+    s.steps_per_mesh = 32;   /* coarse: more stages off the grid, other splits */
+    s.max_mesh_periods = 40; /* most designs end "not converged" */
+    s.nharmonics = 16;
+    run_settings("32 steps per mesh, 40 periods, 16 harmonics", d, &s);
+    s = d[0].c.sim;
+
     records(d, &s);
+    groups(&d[1]);
 
     /* engines the batch does not vector: the scalar path whole */
     spurdyn_sim_settings a = d[0].c.sim;
