@@ -12,7 +12,8 @@ mkdir -p "$out" tests/fuzz/crashes
 [ -f build/build.ninja ] || meson setup build >/dev/null
 srcs="src/core/status.c src/geometry/geometry.c src/mesh/stiffness.c src/mesh/table.c
 src/contact/contact.c src/study/keys.c src/study/study.c src/model/params.c src/model/model.c
-src/solver/integrator.c src/sim/simulate.c src/optim/optim.c"
+src/solver/integrator.c src/sim/simulate.c src/sim/batch.c src/sim/lanes_generic.c
+src/optim/optim.c"
 clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
     -D_XOPEN_SOURCE=700 -Iinclude -Ibuild/include -Isrc $(pkg-config --cflags ipopt) \
     tests/fuzz/fuzz_study.c $srcs -o "$out/fuzz_study" \
