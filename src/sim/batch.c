@@ -25,6 +25,7 @@ struct spurdyn_batch {
     long key_cycle[LANES_MAX];
     double key_lo[LANES_MAX], key_hi[LANES_MAX];
     spurdyn_batch_stats stats;
+    spurdyn_batch *flows; /* a second engine for the shooting's flows (made when first needed) */
 };
 
 static const lane_kernel *pick_kernel(int lanes)
@@ -95,6 +96,7 @@ void spurdyn_batch_destroy(spurdyn_batch *b)
     for (int l = 0; l < LANES_MAX; l++)
         if (b->busy[l])
             sim_job_free(&b->job[l]);
+    spurdyn_batch_destroy(b->flows);
     free(b->p);
     free(b->cache);
     free(b->trig);
@@ -224,6 +226,8 @@ static spurdyn_status begin_advance(spurdyn_batch *b, int l)
     return SPURDYN_OK;
 }
 
+static bool run_flows(void *ctx, const sim_flows *f);
+
 /* Starts design i in lane l; false if the lane kernel cannot take it (then
  * the caller runs it on the scalar path). */
 static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i,
@@ -240,6 +244,8 @@ static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i
         return false;
     }
     if (!st) {
+        j->flows = run_flows;
+        j->flows_ctx = b;
         load_lane(b, l);
         st = begin_advance(b, l);
     }
@@ -374,6 +380,76 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
     }
 }
 
+/* Fills the free lanes with items 0, 1, ... (start puts item i in lane l,
+ * or finishes it at once: a failure, or the scalar path) and steps the
+ * lanes until every item is done. */
+typedef void (*lane_start)(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status);
+
+static void run_lanes(spurdyn_batch *b, size_t n, lane_start start, void *ctx,
+                      spurdyn_status *status)
+{
+    size_t next = 0;
+    for (;;) {
+        bool any = false;
+        for (int l = 0; l < b->lanes; l++) {
+            while (!b->busy[l] && next < n) {
+                size_t i = next++;
+                status[i] = SPURDYN_OK;
+                start(b, l, i, ctx, status + i);
+            }
+            any = any || b->busy[l];
+        }
+        if (!any)
+            break;
+        lockstep(b, status);
+    }
+}
+
+typedef struct designs {
+    const spurdyn_model *const *models;
+    spurdyn_sim_result *results;
+    spurdyn_sim_record *const *records;
+} designs;
+
+static void start_design(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status)
+{
+    const designs *d = ctx;
+    spurdyn_sim_record *rec = d->records ? d->records[i] : NULL;
+    b->stats.designs++;
+    if (b->k && start_lane(b, l, d->models[i], i, d->results + i, rec, status))
+        return;
+    b->stats.scalar_designs++;
+    *status = spurdyn_simulate(d->models[i], &b->s, NULL, d->results + i, rec, NULL);
+}
+
+static void start_flow(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status)
+{
+    const sim_flows *f = ctx;
+    sim_job *j = &b->job[l];
+    spurdyn_status st = sim_job_start_flow(j, f, (int)i, &b->s);
+    if (!st) {
+        load_lane(b, l);
+        st = begin_advance(b, l);
+    }
+    if (st) {
+        sim_job_free(j);
+        *status = st;
+        return;
+    }
+    b->busy[l] = true;
+    b->design[l] = i;
+}
+
+/* The shooting's flows of a lane's design, in the lanes of a second engine. */
+static bool run_flows(void *ctx, const sim_flows *f)
+{
+    spurdyn_batch *b = ctx;
+    if (!b->flows && spurdyn_batch_create(&b->s, b->lanes, &b->flows))
+        return false;
+    run_lanes(b->flows, (size_t)f->n, start_flow, (void *)f, f->status);
+    return true;
+}
+
 spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
                                       const spurdyn_model *const *models,
                                       spurdyn_sim_result *results,
@@ -385,33 +461,8 @@ spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
     spurdyn_status *status = status_out;
     if (!status && !(status = malloc(sizeof *status * (n ? n : 1))))
         return SPURDYN_ERR_NOMEM;
-    size_t next = 0;
-    for (;;) {
-        bool any = false;
-        for (int l = 0; l < b->lanes; l++) {
-            while (!b->busy[l] && b->k && next < n) {
-                size_t i = next++;
-                status[i] = SPURDYN_OK;
-                b->stats.designs++;
-                spurdyn_sim_record *rec = records ? records[i] : NULL;
-                if (!start_lane(b, l, models[i], i, results + i, rec, status + i)) {
-                    b->stats.scalar_designs++;
-                    status[i] = spurdyn_simulate(models[i], &b->s, NULL, results + i, rec, NULL);
-                }
-            }
-            any = any || b->busy[l];
-        }
-        if (!b->k)
-            for (; next < n; next++) {
-                b->stats.designs++;
-                b->stats.scalar_designs++;
-                status[next] = spurdyn_simulate(models[next], &b->s, NULL, results + next,
-                                                records ? records[next] : NULL, NULL);
-            }
-        if (!any)
-            break;
-        lockstep(b, status);
-    }
+    designs d = {models, results, records};
+    run_lanes(b, n, start_design, &d, status);
     spurdyn_status first = SPURDYN_OK;
     for (size_t i = 0; i < n && !first; i++)
         first = status[i];

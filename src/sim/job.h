@@ -20,7 +20,24 @@ typedef struct sim_window_obs {
     spurdyn_sim_record *rec;
 } sim_window_obs;
 
-typedef enum sim_phase { SIM_TRANSIENT, SIM_WINDOW, SIM_DONE } sim_phase;
+typedef enum sim_phase { SIM_TRANSIENT, SIM_WINDOW, SIM_FLOW, SIM_DONE } sim_phase;
+
+/* Flows of the transient's ODE from n states over k steady periods from t0
+ * (the shooting's period map): out[i] and status[i] as the scalar flow(). */
+typedef struct sim_flows {
+    const spurdyn_model *m;
+    const spurdyn_model_run *run; /* the transient's run (its grid cache is read) */
+    double t0, P;
+    long steps; /* grid steps per period */
+    int k, n;
+    const double (*x)[SPURDYN_STATE_DIM];
+    double (*out)[SPURDYN_STATE_DIM];
+    spurdyn_status *status;
+    spurdyn_sim_result *res; /* counts the flows' work (as the scalar flows' integrator does) */
+} sim_flows;
+
+/* Runs the flows in lanes; false when it cannot (the caller runs them). */
+typedef bool (*sim_flows_fn)(void *ctx, const sim_flows *f);
 
 typedef struct sim_job {
     const spurdyn_model *m;
@@ -48,6 +65,12 @@ typedef struct sim_job {
     bool observing; /* the window: sim_job_observe after every grid step */
     sim_window_obs obs;
     double L; /* window length [s] */
+    /* the shooting's flows in lanes (NULL: one by one) */
+    sim_flows_fn flows;
+    void *flows_ctx;
+    /* phase SIM_FLOW: one flow of a sim_flows */
+    const sim_flows *flow;
+    int flow_index, flow_done;
 } sim_job;
 
 /* Sets the job up from y0 (NULL: static equilibrium) and its first advance. */
@@ -58,6 +81,10 @@ spurdyn_status sim_job_start(sim_job *j, const spurdyn_model *m, const spurdyn_s
  * phase SIM_DONE with the results filled in. */
 spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st);
 void sim_job_free(sim_job *j);
+/* Sets up a job that is flow i of f (phase SIM_FLOW) and its first advance;
+ * sim_job_advanced then steps it through the k periods. */
+spurdyn_status sim_job_start_flow(sim_job *j, const sim_flows *f, int i,
+                                  const spurdyn_sim_settings *s);
 /* The window's observer (ctx: sim_window_obs): the outputs at (t, y) by
  * spurdyn_model_sample_at, then sim_job_observe_output. */
 int sim_job_observe(double t, const double *y, void *ctx);

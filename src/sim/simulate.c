@@ -197,6 +197,9 @@ typedef struct shoot_ctx {
     double t0, P; /* start (a period boundary) and steady period */
     long steps;   /* RK4 steps per period */
     double tol;   /* the steady-state tolerance */
+    const spurdyn_model *m;
+    sim_flows_fn flows; /* the monodromy's flows in lanes (may be NULL) */
+    void *flows_ctx;
 } shoot_ctx;
 
 /* x(t0) -> x(t0 + k P) on the transient's grid. */
@@ -279,7 +282,7 @@ static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhi
         gsl_linalg_QR_decomp(A, tau);
         gsl_linalg_QR_unpack(A, tau, Q, R);
     }
-    double z[D], F0[D], Fj[D], r[D], F_first[D], resid = INFINITY;
+    double z[D], F0[D], r[D], F_first[D], resid = INFINITY;
     memcpy(z, hist[0], sizeof z);
     const double h = 1e-6, newton_tol = fmax(1e-3 * c->tol, 1e-12);
     /* Newton with a chord update: the monodromy is recomputed only when the
@@ -308,15 +311,33 @@ static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhi
                     break;
                 FALL_BACK("Newton stalled after %d monodromies (residual %.3g)", jacobians, resid);
             }
-            /* the monodromy by forward differences, in scaled coordinates */
+            /* the monodromy by forward differences, in scaled coordinates;
+             * its D flows in lanes when the caller has them */
+            double zp[D][D], Fp[D][D];
+            spurdyn_status fst[D];
             for (int j = 0; j < D; j++) {
-                double zp[D];
-                memcpy(zp, z, sizeof zp);
-                zp[j] += h * sc[j];
-                if (flow(c, k, zp, Fj))
+                memcpy(zp[j], z, sizeof zp[j]);
+                zp[j][j] += h * sc[j];
+            }
+            const sim_flows fl = {.m = c->m,
+                                  .run = c->run,
+                                  .t0 = c->t0,
+                                  .P = c->P,
+                                  .steps = c->steps,
+                                  .k = k,
+                                  .n = D,
+                                  .x = (const double(*)[D])zp,
+                                  .out = Fp,
+                                  .status = fst,
+                                  .res = res};
+            if (!c->flows || !c->flows(c->flows_ctx, &fl))
+                for (int j = 0; j < D; j++)
+                    fst[j] = flow(c, k, zp[j], Fp[j]);
+            for (int j = 0; j < D; j++) {
+                if (fst[j])
                     FALL_BACK("the period map failed in the monodromy (iteration %d)", iter);
                 for (int i = 0; i < D; i++)
-                    gsl_matrix_set(M, (size_t)i, (size_t)j, (Fj[i] - F0[i]) / sc[i] / h);
+                    gsl_matrix_set(M, (size_t)i, (size_t)j, (Fp[j][i] - F0[i]) / sc[i] / h);
             }
             /* J = (M - I) Q[:, 1:]: corrections orthogonal to the neutral
              * rigid angle, which the period map cannot fix */
@@ -592,7 +613,10 @@ static spurdyn_status transient_period_done(sim_job *j)
                         .t0 = j->t,
                         .P = j->P,
                         .steps = (long)s->steps_per_mesh * j->pm,
-                        .tol = s->steady_tol};
+                        .tol = s->steady_tol,
+                        .m = j->m,
+                        .flows = j->flows,
+                        .flows_ctx = j->flows_ctx};
         double x[SPURDYN_STATE_DIM];
         res->shooting_attempts++;
         if (shoot(&sc, j->hist, j->nhist, x, &j->k_steady, res)) {
@@ -648,8 +672,59 @@ static void window_done(sim_job *j)
     j->phase = SIM_DONE;
 }
 
+/* The flow's period j->flow_done: the advance over one steady period. */
+static void begin_flow_period(sim_job *j)
+{
+    const sim_flows *f = j->flow;
+    for (size_t i = SPURDYN_STATE_DIM; i < j->run.dim; i++)
+        j->y[i] = 0.0;
+    j->a_t0 = f->t0 + j->flow_done * f->P;
+    j->a_t1 = f->t0 + (j->flow_done + 1) * f->P;
+    j->a_steps = f->steps;
+    j->observing = false;
+}
+
+spurdyn_status sim_job_start_flow(sim_job *j, const sim_flows *f, int i,
+                                  const spurdyn_sim_settings *s)
+{
+    memset(j, 0, sizeof *j);
+    j->m = f->m;
+    j->s = s;
+    j->flow = f;
+    j->flow_index = i;
+    j->run = *f->run; /* its segment state too: the scalar flows start from it */
+    spurdyn_model_system(&j->run, &j->sys);
+    spurdyn_status st = spurdyn_integrator_create(&s->solver, j->run.dim, &j->it);
+    if (st)
+        return st;
+    memcpy(j->y, f->x[i], sizeof(double) * SPURDYN_STATE_DIM);
+    j->phase = SIM_FLOW;
+    begin_flow_period(j);
+    return SPURDYN_OK;
+}
+
+/* A flow's period is integrated: the next, or the flow's end state. */
+static spurdyn_status flow_period_done(sim_job *j, spurdyn_status st)
+{
+    const sim_flows *f = j->flow;
+    if (!st && ++j->flow_done < f->k) {
+        begin_flow_period(j);
+        return SPURDYN_OK;
+    }
+    for (int i = 0; !st && i < SPURDYN_STATE_DIM; i++)
+        if (!isfinite(j->y[i]))
+            st = SPURDYN_ERR_NUMERIC;
+    if (!st)
+        memcpy(f->out[j->flow_index], j->y, sizeof(double) * SPURDYN_STATE_DIM);
+    add_stats(j->it, f->res);
+    j->phase = SIM_DONE;
+    return st;
+}
+
 spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st)
 {
+    if (j->phase == SIM_FLOW)
+        return flow_period_done(j, st);
     if ((st = checked(st, &j->run, j->a_t0, j->a_t1, j->y, j->n, j->res)))
         return st;
     if (j->phase == SIM_TRANSIENT)
@@ -661,7 +736,7 @@ spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st)
 void sim_job_free(sim_job *j)
 {
     spurdyn_integrator_destroy(j->it);
-    free(j->cache);
+    free(j->cache); /* a flow job's run reads its parent's cache: cache is NULL */
     j->it = NULL;
     j->cache = NULL;
 }
