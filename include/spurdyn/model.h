@@ -172,7 +172,8 @@ void spurdyn_model_system(spurdyn_model_run *run, spurdyn_ode_system *sys);
 
 /* Number of doubles a grid cache for steps_per_mesh needs. */
 size_t spurdyn_model_cache_size(int steps_per_mesh);
-/* Fills buf (spurdyn_model_cache_size doubles, owned by the caller) and
+/* Fills buf (spurdyn_model_cache_size doubles, owned by the caller; the
+ * slots of the model's most pairs in mesh, the rest is never read) and
  * attaches it to the run: stiffness and relief are then read from the grid
  * wherever a stage falls on it, with identical values. */
 void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double *buf);

@@ -607,7 +607,7 @@ void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double 
         /* the same arithmetic as the direct path at f = i / n */
         double f = (double)i / n;
         double *c = buf + (size_t)i * CACHE_STRIDE * MAX_PAIRS;
-        for (int j = 0; j < MAX_PAIRS; j++, c += CACHE_STRIDE) {
+        for (int j = 0; j < m->np; j++, c += CACHE_STRIDE) { /* slots beyond np are never read */
             double s = m->A + (f + j) * m->pb;
             s = s < m->A ? m->A : (s > m->E ? m->E : s);
             c[0] = spurdyn_mesh_view_pair(&m->kview, s, &c[1]);

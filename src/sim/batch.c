@@ -164,11 +164,12 @@ static void load_lane(spurdyn_batch *b, int l)
         for (int q = 0; q < LANE_PAIRS; q++) {
             const double *s = src + q * SPURDYN_CACHE_STRIDE;
             double *d = dst + q * LANE_FIELDS * LANES_MAX + l;
-            d[0] = s[0];
-            d[LANES_MAX] = s[2];
-            d[2 * LANES_MAX] = s[3];
-            d[3 * LANES_MAX] = s[4];
-            d[4 * LANES_MAX] = s[5];
+            const bool used = q < c.pairs; /* the scalar cache fills only those slots */
+            d[0] = used ? s[0] : 0.0;
+            d[LANES_MAX] = used ? s[2] : 0.0;
+            d[2 * LANES_MAX] = used ? s[3] : 0.0;
+            d[3 * LANES_MAX] = used ? s[4] : 0.0;
+            d[4 * LANES_MAX] = used ? s[5] : 0.0;
         }
     }
 }
