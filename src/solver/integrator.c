@@ -289,8 +289,9 @@ spurdyn_status spurdyn_integrator_begin(spurdyn_integrator *it, const spurdyn_od
     return SPURDYN_OK;
 }
 
-int spurdyn_integrator_prepare(spurdyn_integrator *it, const spurdyn_ode_system *sys, double *y,
-                               double *ta_out, double *tb_out)
+static inline __attribute__((always_inline)) int prepare(spurdyn_integrator *it,
+                                                         const spurdyn_ode_system *sys, double *y,
+                                                         double *ta_out, double *tb_out)
 {
     if (it->i >= it->nsteps)
         return -1;
@@ -312,8 +313,8 @@ int spurdyn_integrator_prepare(spurdyn_integrator *it, const spurdyn_ode_system 
     return it->plain;
 }
 
-spurdyn_status spurdyn_integrator_take(spurdyn_integrator *it, const spurdyn_ode_system *sys,
-                                       double *y)
+static inline __attribute__((always_inline)) spurdyn_status
+take(spurdyn_integrator *it, const spurdyn_ode_system *sys, double *y)
 {
     double ta = it->ta;
     const double tb = it->tb, grid_ta = ta;
@@ -344,6 +345,18 @@ spurdyn_status spurdyn_integrator_take(spurdyn_integrator *it, const spurdyn_ode
     return SPURDYN_OK;
 }
 
+int spurdyn_integrator_prepare(spurdyn_integrator *it, const spurdyn_ode_system *sys, double *y,
+                               double *ta, double *tb)
+{
+    return prepare(it, sys, y, ta, tb);
+}
+
+spurdyn_status spurdyn_integrator_take(spurdyn_integrator *it, const spurdyn_ode_system *sys,
+                                       double *y)
+{
+    return take(it, sys, y);
+}
+
 const double *spurdyn_integrator_start_events(const spurdyn_integrator *it)
 {
     return it->g_cached ? it->g1 : NULL;
@@ -367,8 +380,8 @@ spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_
         return SPURDYN_ERR_INVALID_ARG;
     spurdyn_status st = spurdyn_integrator_begin(it, sys, t0, t1, nsteps);
     double ta, tb;
-    while (!st && spurdyn_integrator_prepare(it, sys, y, &ta, &tb) >= 0) {
-        if ((st = spurdyn_integrator_take(it, sys, y)))
+    while (!st && prepare(it, sys, y, &ta, &tb) >= 0) {
+        if ((st = take(it, sys, y)))
             break;
         if (observer && observer(tb, y, observer_ctx))
             break;
