@@ -26,6 +26,8 @@ struct spurdyn_batch {
     double key_lo[LANES_MAX], key_hi[LANES_MAX];
     spurdyn_batch_stats stats;
     spurdyn_batch *flows; /* a second engine for the shooting's flows (made when first needed) */
+    unsigned long ids;    /* designs numbered so far */
+    unsigned long lane_key[LANES_MAX]; /* the design whose data lane l holds (0: none) */
 };
 
 static const lane_kernel *pick_kernel(int lanes)
@@ -118,9 +120,13 @@ void spurdyn_batch_stats_get(const spurdyn_batch *b, spurdyn_batch_stats *st)
     *st = b->stats;
 }
 
-/* The design's constants and grid cache into lane l. */
-static void load_lane(spurdyn_batch *b, int l)
+/* The design's constants and grid cache into lane l, unless the lane holds
+ * them already (key: the design's number; flows of one design share it). */
+static void load_lane(spurdyn_batch *b, int l, unsigned long key)
 {
+    if (key && b->lane_key[l] == key)
+        return;
+    b->lane_key[l] = key;
     lane_pack *p = b->p;
     const sim_job *j = &b->job[l];
     spurdyn_model_lane c;
@@ -247,7 +253,8 @@ static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i
     if (!st) {
         j->flows = run_flows;
         j->flows_ctx = b;
-        load_lane(b, l);
+        j->id = ++b->ids;
+        load_lane(b, l, j->id);
         st = begin_advance(b, l);
     }
     if (st) {
@@ -429,7 +436,7 @@ static void start_flow(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_sta
     sim_job *j = &b->job[l];
     spurdyn_status st = sim_job_start_flow(j, f, (int)i, &b->s);
     if (!st) {
-        load_lane(b, l);
+        load_lane(b, l, f->key);
         st = begin_advance(b, l);
     }
     if (st) {

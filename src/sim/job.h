@@ -34,6 +34,7 @@ typedef struct sim_flows {
     double (*out)[SPURDYN_STATE_DIM];
     spurdyn_status *status;
     spurdyn_sim_result *res; /* counts the flows' work (as the scalar flows' integrator does) */
+    unsigned long key;       /* the design's job id: flows of one design share lane data */
 } sim_flows;
 
 /* Runs the flows in lanes; false when it cannot (the caller runs them). */
@@ -68,6 +69,7 @@ typedef struct sim_job {
     /* the shooting's flows in lanes (NULL: one by one) */
     sim_flows_fn flows;
     void *flows_ctx;
+    unsigned long id; /* the batch's number for the design (0: none) */
     /* phase SIM_FLOW: one flow of a sim_flows */
     const sim_flows *flow;
     int flow_index, flow_done;

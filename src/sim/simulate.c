@@ -200,6 +200,7 @@ typedef struct shoot_ctx {
     const spurdyn_model *m;
     sim_flows_fn flows; /* the monodromy's flows in lanes (may be NULL) */
     void *flows_ctx;
+    unsigned long id;
 } shoot_ctx;
 
 /* x(t0) -> x(t0 + k P) on the transient's grid. */
@@ -329,7 +330,8 @@ static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhi
                                   .x = (const double(*)[D])zp,
                                   .out = Fp,
                                   .status = fst,
-                                  .res = res};
+                                  .res = res,
+                                  .key = c->id};
             if (!c->flows || !c->flows(c->flows_ctx, &fl))
                 for (int j = 0; j < D; j++)
                     fst[j] = flow(c, k, zp[j], Fp[j]);
@@ -616,7 +618,8 @@ static spurdyn_status transient_period_done(sim_job *j)
                         .tol = s->steady_tol,
                         .m = j->m,
                         .flows = j->flows,
-                        .flows_ctx = j->flows_ctx};
+                        .flows_ctx = j->flows_ctx,
+                        .id = j->id};
         double x[SPURDYN_STATE_DIM];
         res->shooting_attempts++;
         if (shoot(&sc, j->hist, j->nhist, x, &j->k_steady, res)) {
