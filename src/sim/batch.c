@@ -27,6 +27,7 @@ struct spurdyn_batch {
     spurdyn_batch_stats stats;
     spurdyn_batch *flows; /* a second engine for the shooting's flows (made when first needed) */
     unsigned long ids;    /* designs numbered so far */
+    sim_flow_memo memo[LANES_MAX];     /* the due shootings' first flows */
     unsigned long lane_key[LANES_MAX]; /* the design whose data lane l holds (0: none) */
 };
 
@@ -274,6 +275,8 @@ static void finish_lane(spurdyn_batch *b, int l, spurdyn_status st, spurdyn_stat
     b->busy[l] = false;
 }
 
+static void shoot_due_lanes(spurdyn_batch *b, const bool *due, spurdyn_status *status);
+
 /* One grid step of every busy lane. */
 static void lockstep(spurdyn_batch *b, spurdyn_status *status)
 {
@@ -374,18 +377,25 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
             from_lane(b, l);
         sim_job_observe(tb, j->y, &j->obs);
     }
-    /* lanes whose advance is complete: the job decides what follows */
+    /* lanes whose advance is complete: the job decides what follows; the
+     * shootings due start from flows computed for all their lanes at once */
+    bool due[LANES_MAX] = {false}, any_due = false;
     for (int l = 0; l < L; l++) {
         if (!b->busy[l] || --b->left[l] > 0)
             continue;
         sim_job *j = &b->job[l];
         from_lane(b, l);
-        spurdyn_status st = sim_job_advanced(j, SPURDYN_OK);
+        spurdyn_status st = sim_job_advanced_begin(j, SPURDYN_OK, &due[l]);
+        any_due = any_due || due[l];
+        if (!st && due[l])
+            continue;
         if (!st && j->phase != SIM_DONE)
             st = begin_advance(b, l);
         if (st || j->phase == SIM_DONE)
             finish_lane(b, l, st, status);
     }
+    if (any_due)
+        shoot_due_lanes(b, due, status);
 }
 
 /* Fills the free lanes with items 0, 1, ... (start puts item i in lane l,
@@ -456,6 +466,74 @@ static bool run_flows(void *ctx, const sim_flows *f)
         return false;
     run_lanes(b->flows, (size_t)f->n, start_flow, (void *)f, f->status);
     return true;
+}
+
+/* Several designs' flows (each SIM_SHOT_STARTS) as one list of items,
+ * interleaved: item i is flow i / nf of design i % nf, so that with lanes
+ * refilled in order each lane keeps one design (and its lane data). */
+typedef struct flow_list {
+    const sim_flows *f;
+    int nf;
+} flow_list;
+
+static void start_listed_flow(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status)
+{
+    const flow_list *fl = ctx;
+    start_flow(b, l, i / (size_t)fl->nf, (void *)&fl->f[i % (size_t)fl->nf], status);
+    b->design[l] = i; /* the status is the list's */
+}
+
+/* The lanes whose shooting is due: their first period maps and monodromies
+ * in the lanes of the flow engine, all designs together, then each lane's
+ * shooting from those results. */
+static void shoot_due_lanes(spurdyn_batch *b, const bool *due, spurdyn_status *status)
+{
+    sim_flow_memo *memo = b->memo;
+    sim_flows f[LANES_MAX];
+    flow_list fl = {.f = f};
+    spurdyn_status st[LANES_MAX * SIM_SHOT_STARTS];
+    int lanes[LANES_MAX], n = 0;
+    if (b->flows || !spurdyn_batch_create(&b->s, b->lanes, &b->flows)) {
+        for (int l = 0; l < b->lanes; l++) {
+            if (!due[l])
+                continue;
+            sim_job *j = &b->job[l];
+            sim_flow_memo *mm = &memo[n];
+            mm->n = sim_job_shot_starts(j, &mm->k, mm->x);
+            mm->t0 = j->t;
+            f[n] = (sim_flows){.m = j->m,
+                               .run = &j->run,
+                               .t0 = j->t,
+                               .P = j->P,
+                               .steps = (long)b->s.steps_per_mesh * j->pm,
+                               .k = mm->k,
+                               .n = mm->n,
+                               .x = (const double(*)[SPURDYN_STATE_DIM])mm->x,
+                               .out = mm->out,
+                               .status = NULL,
+                               .res = j->res,
+                               .key = j->id,
+                               .work = mm->work};
+            lanes[n++] = l;
+        }
+        fl.nf = n;
+        run_lanes(b->flows, (size_t)(n * SIM_SHOT_STARTS), start_listed_flow, &fl, st);
+        for (int q = 0; q < n; q++)
+            for (int i = 0; i < SIM_SHOT_STARTS; i++)
+                memo[q].st[i] = st[i * n + q];
+    }
+    for (int l = 0, q = 0; l < b->lanes; l++) {
+        if (!due[l])
+            continue;
+        sim_job *j = &b->job[l];
+        j->memo = q < n && lanes[q] == l ? &memo[q++] : NULL;
+        spurdyn_status s = sim_job_shoot(j);
+        j->memo = NULL;
+        if (!s && j->phase != SIM_DONE)
+            s = begin_advance(b, l);
+        if (s || j->phase == SIM_DONE)
+            finish_lane(b, l, s, status);
+    }
 }
 
 spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,

@@ -35,7 +35,23 @@ typedef struct sim_flows {
     spurdyn_status *status;
     spurdyn_sim_result *res; /* counts the flows' work (as the scalar flows' integrator does) */
     unsigned long key;       /* the design's job id: flows of one design share lane data */
+    /* when set, each flow's work is kept here (RHS evaluations, event
+     * splits) instead of being counted in res */
+    long (*work)[2];
 } sim_flows;
+
+/* Flows computed ahead of the shooting (its first period map and
+ * monodromy, from sim_job_shot_starts): the shooting's flow() takes a
+ * result from here when its start state, k and t0 match bit for bit, and
+ * counts its work then, so the numbers are those of computing it there. */
+enum { SIM_SHOT_STARTS = SPURDYN_STATE_DIM + 1 };
+typedef struct sim_flow_memo {
+    int n, k;
+    double t0;
+    double x[SIM_SHOT_STARTS][SPURDYN_STATE_DIM], out[SIM_SHOT_STARTS][SPURDYN_STATE_DIM];
+    spurdyn_status st[SIM_SHOT_STARTS];
+    long work[SIM_SHOT_STARTS][2];
+} sim_flow_memo;
 
 /* Runs the flows in lanes; false when it cannot (the caller runs them). */
 typedef bool (*sim_flows_fn)(void *ctx, const sim_flows *f);
@@ -69,7 +85,8 @@ typedef struct sim_job {
     /* the shooting's flows in lanes (NULL: one by one) */
     sim_flows_fn flows;
     void *flows_ctx;
-    unsigned long id; /* the batch's number for the design (0: none) */
+    unsigned long id;          /* the batch's number for the design (0: none) */
+    const sim_flow_memo *memo; /* flows computed ahead for the shooting due (may be NULL) */
     /* phase SIM_FLOW: one flow of a sim_flows */
     const sim_flows *flow;
     int flow_index, flow_done;
@@ -82,6 +99,14 @@ spurdyn_status sim_job_start(sim_job *j, const spurdyn_model *m, const spurdyn_s
 /* After the advance (st: the integrator's status): the next advance, or
  * phase SIM_DONE with the results filled in. */
 spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st);
+/* sim_job_advanced in two parts, for a driver that computes the shooting's
+ * first flows ahead (several designs' at once): _begin does everything up
+ * to a shooting that is due (then *shot_due, and sim_job_shoot must
+ * follow), sim_job_shot_starts gives the start states of those flows (the
+ * first period map's, then the monodromy's) and the period k they cover. */
+spurdyn_status sim_job_advanced_begin(sim_job *j, spurdyn_status st, bool *shot_due);
+spurdyn_status sim_job_shoot(sim_job *j);
+int sim_job_shot_starts(const sim_job *j, int *k, double (*x)[SPURDYN_STATE_DIM]);
 void sim_job_free(sim_job *j);
 /* Sets up a job that is flow i of f (phase SIM_FLOW) and its first advance;
  * sim_job_advanced then steps it through the k periods. */

@@ -3,6 +3,10 @@
 
 #include "job.h"
 
+/* GSL's inline element access in the shooting's small matrix loops (the
+ * same reads, without a call each) */
+#define HAVE_INLINE         1
+#define GSL_RANGE_CHECK_OFF 1
 #include <gsl/gsl_eigen.h>
 #include <gsl/gsl_linalg.h>
 #include <math.h>
@@ -201,11 +205,34 @@ typedef struct shoot_ctx {
     sim_flows_fn flows; /* the monodromy's flows in lanes (may be NULL) */
     void *flows_ctx;
     unsigned long id;
+    const sim_flow_memo *memo; /* flows computed ahead (may be NULL) */
+    spurdyn_sim_result *res;
 } shoot_ctx;
 
 /* x(t0) -> x(t0 + k P) on the transient's grid. */
+/* The memo's entry for a flow from x over k periods from c->t0, or -1. */
+static int memo_find(const shoot_ctx *c, int k, const double *x)
+{
+    const sim_flow_memo *mm = c->memo;
+    if (!mm || mm->k != k || mm->t0 != c->t0)
+        return -1;
+    for (int i = 0; i < mm->n; i++)
+        if (!memcmp(x, mm->x[i], sizeof mm->x[i]))
+            return i;
+    return -1;
+}
+
 static spurdyn_status flow(const shoot_ctx *c, int k, const double *x, double *out)
 {
+    const int hit = memo_find(c, k, x);
+    if (hit >= 0) {
+        const sim_flow_memo *mm = c->memo;
+        c->res->rhs_evaluations += mm->work[hit][0];
+        c->res->event_splits += mm->work[hit][1];
+        if (!mm->st[hit])
+            memcpy(out, mm->out[hit], sizeof mm->out[hit]);
+        return mm->st[hit];
+    }
     double y[MAXDIM] = {0};
     memcpy(y, x, sizeof(double) * SPURDYN_STATE_DIM);
     for (int j = 0; j < k; j++) {
@@ -231,6 +258,31 @@ static double scaled_dist(const double *sc, const double *a, const double *b)
     return d;
 }
 
+/* The period the transient shows: the smallest k whose k-period change is
+ * far below the one-period change (1 for a period-1 response). */
+static int shot_period(const double *sc, double (*hist)[SPURDYN_STATE_DIM], int nhist)
+{
+    int k = 1;
+    const double ch1 = nhist > 1 ? scaled_dist(sc, hist[0], hist[1]) : 0.0;
+    for (int kk = 2; kk <= 4 && 2 * kk < nhist; kk++)
+        if (scaled_dist(sc, hist[0], hist[kk]) < 1e-2 * ch1) {
+            k = kk;
+            break;
+        }
+    return k;
+}
+
+/* The forward-difference start states of the monodromy around z. */
+static const double monodromy_h = 1e-6; /* of each coordinate's scale */
+
+static void monodromy_starts(const double *sc, const double *z, double (*zp)[SPURDYN_STATE_DIM])
+{
+    for (int j = 0; j < SPURDYN_STATE_DIM; j++) {
+        memcpy(zp[j], z, sizeof zp[j]);
+        zp[j][j] += monodromy_h * sc[j];
+    }
+}
+
 #define FALL_BACK(...)                                                                             \
     do {                                                                                           \
         snprintf(res->shooting_reason, sizeof res->shooting_reason, __VA_ARGS__);                  \
@@ -246,15 +298,7 @@ static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhi
     enum { D = SPURDYN_STATE_DIM };
     double sc[D];
     state_scale(c->info, sc);
-    /* the period the transient shows: the smallest k whose k-period change is
-     * far below the one-period change (1 for a period-1 response) */
-    int k = 1;
-    const double ch1 = nhist > 1 ? scaled_dist(sc, hist[0], hist[1]) : 0.0;
-    for (int kk = 2; kk <= 4 && 2 * kk < nhist; kk++)
-        if (scaled_dist(sc, hist[0], hist[kk]) < 1e-2 * ch1) {
-            k = kk;
-            break;
-        }
+    int k = shot_period(sc, hist, nhist);
     *k_out = k;
     res->shooting_period = k;
     /* The rigid-body rotation: phi_D = phi_1 = 1, phi_2 = phi_L = r_b1 / r_b2
@@ -285,7 +329,7 @@ static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhi
     }
     double z[D], F0[D], r[D], F_first[D], resid = INFINITY;
     memcpy(z, hist[0], sizeof z);
-    const double h = 1e-6, newton_tol = fmax(1e-3 * c->tol, 1e-12);
+    const double h = monodromy_h, newton_tol = fmax(1e-3 * c->tol, 1e-12);
     /* Newton with a chord update: the monodromy is recomputed only when the
      * residual falls by less than 10x in an iteration (each monodromy costs
      * D period maps, a chord iteration one) */
@@ -316,10 +360,10 @@ static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhi
              * its D flows in lanes when the caller has them */
             double zp[D][D], Fp[D][D];
             spurdyn_status fst[D];
-            for (int j = 0; j < D; j++) {
-                memcpy(zp[j], z, sizeof zp[j]);
-                zp[j][j] += h * sc[j];
-            }
+            monodromy_starts(sc, z, zp);
+            bool memo_all = true;
+            for (int j = 0; j < D && memo_all; j++)
+                memo_all = memo_find(c, k, zp[j]) >= 0;
             const sim_flows fl = {.m = c->m,
                                   .run = c->run,
                                   .t0 = c->t0,
@@ -332,7 +376,7 @@ static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhi
                                   .status = fst,
                                   .res = res,
                                   .key = c->id};
-            if (!c->flows || !c->flows(c->flows_ctx, &fl))
+            if (memo_all || !c->flows || !c->flows(c->flows_ctx, &fl))
                 for (int j = 0; j < D; j++)
                     fst[j] = flow(c, k, zp[j], Fp[j]);
             for (int j = 0; j < D; j++) {
@@ -580,13 +624,15 @@ static spurdyn_status begin_window(sim_job *j)
     return SPURDYN_OK;
 }
 
-/* The transient's period n is integrated: steady test, shooting. */
-static spurdyn_status transient_period_done(sim_job *j)
+/* The transient's period n is integrated: the steady test; *shot_due when
+ * the shooting is to follow (sim_job_shoot). */
+static spurdyn_status transient_period_done(sim_job *j, bool *shot_due)
 {
     const spurdyn_sim_settings *s = j->s;
     spurdyn_sim_result *res = j->res;
     const int n = j->n;
     double *y = j->y;
+    *shot_due = false;
     j->t = j->a_t1;
     double rms = sqrt(y[j->run.off_rms] / j->P);
     if (n > 1) {
@@ -607,32 +653,62 @@ static spurdyn_status transient_period_done(sim_job *j)
      * 64 ... times as many if it fell back (the transient may show a
      * period-k response only later) */
     if (s->shooting && n == j->next_shot) {
-        j->next_shot *= 4;
-        shoot_ctx sc = {.it = j->it,
-                        .sys = &j->sys,
-                        .run = &j->run,
-                        .info = &j->info,
-                        .t0 = j->t,
-                        .P = j->P,
-                        .steps = (long)s->steps_per_mesh * j->pm,
-                        .tol = s->steady_tol,
-                        .m = j->m,
-                        .flows = j->flows,
-                        .flows_ctx = j->flows_ctx,
-                        .id = j->id};
-        double x[SPURDYN_STATE_DIM];
-        res->shooting_attempts++;
-        if (shoot(&sc, j->hist, j->nhist, x, &j->k_steady, res)) {
-            res->shooting = SPURDYN_SHOOTING_ACCEPTED;
-            memcpy(y, x, sizeof x);
-            j->extra = 2 * j->k_steady; /* the check periods */
-            j->t += j->extra * j->P;
-            res->converged = true;
-            return begin_window(j);
-        }
-        res->shooting = SPURDYN_SHOOTING_FELL_BACK;
-        j->k_steady = 1;
+        *shot_due = true;
+        return SPURDYN_OK;
     }
+    if (++j->n > j->max_periods)
+        return begin_window(j);
+    begin_period(j);
+    return SPURDYN_OK;
+}
+
+static shoot_ctx shoot_ctx_of(sim_job *j)
+{
+    return (shoot_ctx){.it = j->it,
+                       .sys = &j->sys,
+                       .run = &j->run,
+                       .info = &j->info,
+                       .t0 = j->t,
+                       .P = j->P,
+                       .steps = (long)j->s->steps_per_mesh * j->pm,
+                       .tol = j->s->steady_tol,
+                       .m = j->m,
+                       .flows = j->flows,
+                       .flows_ctx = j->flows_ctx,
+                       .id = j->id,
+                       .memo = j->memo,
+                       .res = j->res};
+}
+
+int sim_job_shot_starts(const sim_job *j, int *k, double (*x)[SPURDYN_STATE_DIM])
+{
+    double sc[SPURDYN_STATE_DIM];
+    state_scale(&j->info, sc);
+    double(*hist)[SPURDYN_STATE_DIM] = (double(*)[SPURDYN_STATE_DIM])j->hist;
+    *k = shot_period(sc, hist, j->nhist);
+    memcpy(x[0], j->hist[0], sizeof x[0]); /* the first period map's */
+    monodromy_starts(sc, j->hist[0], x + 1);
+    return SIM_SHOT_STARTS;
+}
+
+spurdyn_status sim_job_shoot(sim_job *j)
+{
+    spurdyn_sim_result *res = j->res;
+    double *y = j->y;
+    j->next_shot *= 4;
+    shoot_ctx sc = shoot_ctx_of(j);
+    double x[SPURDYN_STATE_DIM];
+    res->shooting_attempts++;
+    if (shoot(&sc, j->hist, j->nhist, x, &j->k_steady, res)) {
+        res->shooting = SPURDYN_SHOOTING_ACCEPTED;
+        memcpy(y, x, sizeof x);
+        j->extra = 2 * j->k_steady; /* the check periods */
+        j->t += j->extra * j->P;
+        res->converged = true;
+        return begin_window(j);
+    }
+    res->shooting = SPURDYN_SHOOTING_FELL_BACK;
+    j->k_steady = 1;
     if (++j->n > j->max_periods)
         return begin_window(j);
     begin_period(j);
@@ -719,21 +795,36 @@ static spurdyn_status flow_period_done(sim_job *j, spurdyn_status st)
             st = SPURDYN_ERR_NUMERIC;
     if (!st)
         memcpy(f->out[j->flow_index], j->y, sizeof(double) * SPURDYN_STATE_DIM);
-    add_stats(j->it, f->res);
+    if (f->work) {
+        spurdyn_integrator_stats w;
+        spurdyn_integrator_stats_get(j->it, &w);
+        f->work[j->flow_index][0] = w.rhs_evaluations;
+        f->work[j->flow_index][1] = w.event_splits;
+    } else {
+        add_stats(j->it, f->res);
+    }
     j->phase = SIM_DONE;
     return st;
 }
 
-spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st)
+spurdyn_status sim_job_advanced_begin(sim_job *j, spurdyn_status st, bool *shot_due)
 {
+    *shot_due = false;
     if (j->phase == SIM_FLOW)
         return flow_period_done(j, st);
     if ((st = checked(st, &j->run, j->a_t0, j->a_t1, j->y, j->n, j->res)))
         return st;
     if (j->phase == SIM_TRANSIENT)
-        return transient_period_done(j);
+        return transient_period_done(j, shot_due);
     window_done(j);
     return SPURDYN_OK;
+}
+
+spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st)
+{
+    bool due;
+    st = sim_job_advanced_begin(j, st, &due);
+    return !st && due ? sim_job_shoot(j) : st;
 }
 
 void sim_job_free(sim_job *j)
