@@ -510,10 +510,11 @@ static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bo
     spurdyn_case *cs = malloc(sizeof *cs * (size_t)n);
     spurdyn_sim_result *res = malloc(sizeof *res * (size_t)n);
     spurdyn_status *sts = malloc(sizeof *sts * (size_t)n);
-    char *why = calloc((size_t)n, 2 * RS); /* per case: before, from the simulation */
+    char *pre_why = calloc((size_t)n, RS); /* case i's reason not to simulate */
+    char *sim_why = calloc((size_t)n, RS); /* simulation k's reason */
     int *slot = malloc(sizeof *slot * (size_t)n);
-    if (!cs || !res || !sts || !why || !slot) {
-        free(cs), free(res), free(sts), free(why), free(slot), free(val);
+    if (!cs || !res || !sts || !pre_why || !sim_why || !slot) {
+        free(cs), free(res), free(sts), free(pre_why), free(sim_why), free(slot), free(val);
         out->objective = INFINITY;
         snprintf(out->reason, sizeof out->reason, "out of memory");
         return;
@@ -529,37 +530,30 @@ static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bo
             ci.torque = p->point_torque[pt];
         }
         slot[i] = -1;
-        if (contact_ratio_ok(&ci, p->min_contact_ratio, why + (size_t)i * 2 * RS, RS))
+        if (contact_ratio_ok(&ci, p->min_contact_ratio, pre_why + (size_t)i * RS, RS))
             cs[slot[i] = nsim++] = ci;
     }
-    char *sim_why = why + RS; /* stride 2 RS: case k's simulation reason */
     spurdyn_status failed = SPURDYN_OK;
 #pragma omp parallel num_threads(p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1)
     {
         const int t = omp_get_thread_num(), T = omp_get_num_threads();
         const int lo = nsim * t / T, hi = nsim * (t + 1) / T;
-        char buf[16][RS];
-        for (int k0 = lo; k0 < hi; k0 += 16) {
-            const int m = hi - k0 < 16 ? hi - k0 : 16;
-            spurdyn_status st =
-                spurdyn_cases_simulate(cs + k0, m, c.lanes, res + k0, sts + k0, &buf[0][0], RS);
-            for (int k = 0; k < m; k++)
-                memcpy(sim_why + (size_t)(k0 + k) * 2 * RS, buf[k], RS);
-            if (st) {
+        spurdyn_status st = spurdyn_cases_simulate(cs + lo, hi - lo, c.lanes, res + lo, sts + lo,
+                                                   sim_why + (size_t)lo * RS, RS);
+        if (st) {
 #pragma omp atomic write
-                failed = st;
-            }
+            failed = st;
         }
     }
     /* in case order, as one simulation after another would give */
     for (int i = 0; i < n; i++) {
         bool f = false, cv = false;
-        const char *w = why + (size_t)i * 2 * RS;
+        const char *w = pre_why + (size_t)i * RS;
         val[i] = rms[i] = INFINITY;
         if (slot[i] >= 0) {
             const int k = slot[i];
             design_outcome(p, failed ? failed : sts[k], &res[k], &val[i], &rms[i], &f, &cv);
-            w = failed ? spurdyn_status_message(failed) : sim_why + (size_t)k * 2 * RS;
+            w = failed ? spurdyn_status_message(failed) : sim_why + (size_t)k * RS;
         }
         if ((!f || !cv) && !reason[0])
             snprintf(reason, sizeof reason, "%s", w);
@@ -569,7 +563,8 @@ static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bo
     free(cs);
     free(res);
     free(sts);
-    free(why);
+    free(pre_why);
+    free(sim_why);
     free(slot);
     out->feasible = feas;
     out->converged = conv;
