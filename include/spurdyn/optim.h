@@ -155,10 +155,19 @@ typedef struct spurdyn_case_model {
     spurdyn_mesh_table *table;
     spurdyn_contact *contact;
     spurdyn_model *model;
+    bool shared_table; /* the table belongs to another case model */
 } spurdyn_case_model;
 
 spurdyn_status spurdyn_case_model_build(const struct spurdyn_case *c, spurdyn_case_model *cm,
                                         char *reason, size_t reason_size);
+/* The same, taking the stiffness table of `like` (built for `like_case`)
+ * when the two cases have the same gear and mesh parameters, which are all
+ * the table depends on (like may be NULL). The table then stays like's:
+ * free like after cm. */
+spurdyn_status spurdyn_case_model_build_like(const struct spurdyn_case *c,
+                                             const struct spurdyn_case *like_case,
+                                             const spurdyn_case_model *like, spurdyn_case_model *cm,
+                                             char *reason, size_t reason_size);
 void spurdyn_case_model_free(spurdyn_case_model *cm);
 
 /* spurdyn_case_simulate for n cases at once, on this thread: the cases

@@ -302,12 +302,14 @@ void spurdyn_case_model_free(spurdyn_case_model *cm)
 {
     spurdyn_model_destroy(cm->model);
     spurdyn_contact_destroy(cm->contact);
-    spurdyn_mesh_table_destroy(cm->table);
+    if (!cm->shared_table)
+        spurdyn_mesh_table_destroy(cm->table);
     memset(cm, 0, sizeof *cm);
 }
 
-spurdyn_status spurdyn_case_model_build(const spurdyn_case *c, spurdyn_case_model *cm, char *reason,
-                                        size_t rsize)
+spurdyn_status spurdyn_case_model_build_like(const spurdyn_case *c, const spurdyn_case *like_case,
+                                             const spurdyn_case_model *like, spurdyn_case_model *cm,
+                                             char *reason, size_t rsize)
 {
     memset(cm, 0, sizeof *cm);
     spurdyn_geometry g;
@@ -319,14 +321,29 @@ spurdyn_status spurdyn_case_model_build(const spurdyn_case *c, spurdyn_case_mode
         snprintf(reason, rsize, "%.150s", d.message);
         return SPURDYN_ERR_GEOMETRY;
     }
-    if ((st = spurdyn_mesh_table_create(&g, &c->mesh, &cm->table, &d)) ||
-        (st = spurdyn_contact_create(cm->table, &c->relief, &c->errors, &cm->contact, &d)) ||
+    /* the same parameters give the same table, bit for bit */
+    if (like && like->table && like_case && !memcmp(&c->gear, &like_case->gear, sizeof c->gear) &&
+        !memcmp(&c->mesh, &like_case->mesh, sizeof c->mesh)) {
+        cm->table = like->table;
+        cm->shared_table = true;
+    } else if ((st = spurdyn_mesh_table_create(&g, &c->mesh, &cm->table, &d))) {
+        snprintf(reason, rsize, "%.150s", d.message);
+        spurdyn_case_model_free(cm);
+        return st;
+    }
+    if ((st = spurdyn_contact_create(cm->table, &c->relief, &c->errors, &cm->contact, &d)) ||
         (st = spurdyn_model_create(cm->contact, &c->system, &c->defect, c->speed, c->torque,
                                    &cm->model, &d))) {
         snprintf(reason, rsize, "%.150s", d.message);
         spurdyn_case_model_free(cm);
     }
     return st;
+}
+
+spurdyn_status spurdyn_case_model_build(const spurdyn_case *c, spurdyn_case_model *cm, char *reason,
+                                        size_t rsize)
+{
+    return spurdyn_case_model_build_like(c, NULL, NULL, cm, reason, rsize);
 }
 
 /* The reason of a simulated case (failed or not converged). */
@@ -389,7 +406,16 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
             status[i] = spurdyn_case_simulate(&cases[i], &results[i], why, wsize);
             continue;
         }
-        if ((status[i] = spurdyn_case_model_build(&cases[i], &cm[i], why, wsize)))
+        /* a table built for an earlier case with the same gear and mesh */
+        int like = -1;
+        for (int q = 0; q < nb && like < 0; q++)
+            if (!cm[idx[q]].shared_table &&
+                !memcmp(&cases[i].gear, &cases[idx[q]].gear, sizeof cases[i].gear) &&
+                !memcmp(&cases[i].mesh, &cases[idx[q]].mesh, sizeof cases[i].mesh))
+                like = idx[q];
+        if ((status[i] =
+                 spurdyn_case_model_build_like(&cases[i], like >= 0 ? &cases[like] : NULL,
+                                               like >= 0 ? &cm[like] : NULL, &cm[i], why, wsize)))
             continue;
         idx[nb] = i;
         models[nb++] = cm[i].model;
@@ -406,7 +432,7 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
     }
 out:
     spurdyn_batch_destroy(b);
-    for (int i = 0; cm && i < n; i++)
+    for (int i = n - 1; cm && i >= 0; i--) /* tables are shared with later cases */
         spurdyn_case_model_free(&cm[i]);
     free(cm);
     free(models);

@@ -573,6 +573,7 @@ static void point_free(point_run *pr)
 
 /* The point's layout check, model and record; on failure the reason. */
 static spurdyn_status point_begin(const spurdyn_case *c, const spurdyn_point_layout *layout,
+                                  const spurdyn_case *like_case, const spurdyn_case_model *like,
                                   point_run *pr, char *reason, size_t rs)
 {
     memset(pr, 0, sizeof *pr);
@@ -584,7 +585,7 @@ static spurdyn_status point_begin(const spurdyn_case *c, const spurdyn_point_lay
                  "do not sweep gear.z1, solver.steps_per_mesh or [signal] keys");
         return SPURDYN_ERR_UNSUPPORTED;
     }
-    spurdyn_status st = spurdyn_case_model_build(c, &pr->ms, reason, rs);
+    spurdyn_status st = spurdyn_case_model_build_like(c, like_case, like, &pr->ms, reason, rs);
     if (st)
         return st;
     pr->sim = c->sim;
@@ -672,7 +673,7 @@ spurdyn_status spurdyn_point_simulate(const spurdyn_case *c, const spurdyn_point
                                       double *rec, char *reason, size_t rs)
 {
     point_run pr;
-    spurdyn_status st = point_begin(c, layout, &pr, reason, rs);
+    spurdyn_status st = point_begin(c, layout, NULL, NULL, &pr, reason, rs);
     if (!st) {
         st = spurdyn_simulate(pr.ms.model, &pr.sim, NULL, &pr.res, &pr.r, NULL);
         st = point_end(c, layout, &pr, st, rec, reason, rs);
@@ -701,7 +702,16 @@ spurdyn_status spurdyn_points_simulate(const spurdyn_case *const *cases, int n,
     /* the points with the first one's settings share the lanes of a batch */
     int nb = 0, first = -1;
     for (int i = 0; i < n; i++) {
-        if ((status[i] = point_begin(cases[i], layout, &pr[i], reason, sizeof reason)))
+        /* a table built for an earlier point with the same gear and mesh */
+        int like = -1;
+        for (int q = 0; q < i && like < 0; q++)
+            if (pr[q].ms.table && !pr[q].ms.shared_table &&
+                !memcmp(&cases[i]->gear, &cases[q]->gear, sizeof cases[i]->gear) &&
+                !memcmp(&cases[i]->mesh, &cases[q]->mesh, sizeof cases[i]->mesh))
+                like = q;
+        if ((status[i] =
+                 point_begin(cases[i], layout, like >= 0 ? cases[like] : NULL,
+                             like >= 0 ? &pr[like].ms : NULL, &pr[i], reason, sizeof reason)))
             continue;
         if (first < 0)
             first = i;
@@ -729,7 +739,7 @@ spurdyn_status spurdyn_points_simulate(const spurdyn_case *const *cases, int n,
     }
 out:
     spurdyn_batch_destroy(b);
-    for (int i = 0; pr && i < n; i++)
+    for (int i = n - 1; pr && i >= 0; i--) /* tables are shared with later points */
         point_free(&pr[i]);
     free(pr);
     free(models);
