@@ -71,9 +71,11 @@ kill -KILL "$pid"
 wait "$pid" 2>/dev/null
 killed=$?
 journaled=$(($(wc -l <"$work/part/run.journal") - 1))
-# a copy whose last line is cut short, as by a kill while writing it
+# a copy whose last whole line is cut short, as by a kill while writing it
+# (the kill may itself have cut the last line: points finish in groups, and
+# a group's lines are written one after another)
 cp -r "$work/part" "$work/cut"
-head -c -40 "$work/part/run.journal" >"$work/cut/run.journal"
+head -n "$((journaled + 1))" "$work/part/run.journal" | head -c -40 >"$work/cut/run.journal"
 check "SIGKILL mid-way (exit 137) with $journaled points in the journal" test "$killed" -eq 137 -a "$journaled" -ge 10 -a "$journaled" -lt 82
 check "  no outputs yet" test ! -e "$work/part/sweep.csv"
 check "the same command resumes" run 0 run "$work/long.ini" --out "$work/part"
