@@ -272,9 +272,9 @@ static int shot_period(const double *sc, double (*hist)[SPURDYN_STATE_DIM], int 
     return k;
 }
 
-/* The forward-difference start states of the monodromy around z. */
-static const double monodromy_h = 1e-6; /* of each coordinate's scale */
+static const double monodromy_h = 1e-6; /* difference step, of each coordinate's scale */
 
+/* The forward-difference start states of the monodromy around z. */
 static void monodromy_starts(const double *sc, const double *z, double (*zp)[SPURDYN_STATE_DIM])
 {
     for (int j = 0; j < SPURDYN_STATE_DIM; j++) {
