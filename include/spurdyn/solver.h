@@ -9,6 +9,7 @@
 #ifndef SPURDYN_SOLVER_H
 #define SPURDYN_SOLVER_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "spurdyn/status.h"
@@ -80,13 +81,16 @@ int spurdyn_integrator_prepare(spurdyn_integrator *it, const spurdyn_ode_system 
 /* Takes the prepared step from y (in place), splits and events included. */
 spurdyn_status spurdyn_integrator_take(spurdyn_integrator *it, const spurdyn_ode_system *sys,
                                        double *y);
-/* For a plain step computed by the caller: the event values it starts from
- * when they are the previous step's end values (NULL: the caller evaluates
- * the events at (ta, y)); if no event changes sign between those and g1 (the
- * events at (tb, trial)), accept() completes the step, the caller setting
- * y = trial; otherwise the caller calls take(). */
+/* For a plain step computed by the caller (its RK4 trial from y over
+ * [ta, tb]): start_events gives the event values the step starts from when
+ * they are the previous step's end values (NULL: they must be evaluated at
+ * (ta, y)); accept completes the step and returns true when no event changes
+ * sign between those (else g0, the events at (ta, y)) and g1 (the events at
+ * (tb, trial)), the caller then setting y = trial; false means a sign
+ * change, and the caller calls take(), which locates it. */
 const double *spurdyn_integrator_start_events(const spurdyn_integrator *it);
-void spurdyn_integrator_accept(spurdyn_integrator *it, const double *g1, int nevents);
+bool spurdyn_integrator_accept(spurdyn_integrator *it, const double *g0, const double *g1,
+                               int nevents);
 
 typedef struct spurdyn_integrator_stats {
     long rhs_evaluations;

@@ -362,14 +362,19 @@ const double *spurdyn_integrator_start_events(const spurdyn_integrator *it)
     return it->g_cached ? it->g1 : NULL;
 }
 
-void spurdyn_integrator_accept(spurdyn_integrator *it, const double *g1, int nevents)
+bool spurdyn_integrator_accept(spurdyn_integrator *it, const double *g0, const double *g1,
+                               int nevents)
 {
+    double frac;
+    if (first_crossing(it->g_cached ? it->g1 : g0, g1, nevents, &frac) >= 0)
+        return false; /* substep() locates it */
     for (int k = 0; k < nevents; k++) /* a handful: no memcpy call */
         it->g1[k] = g1[k];
     it->g_cached = true;
     it->stats.rhs_evaluations += 4;
     it->stats.steps++;
     it->i++;
+    return true;
 }
 
 spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_ode_system *sys,
