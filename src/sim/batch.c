@@ -236,6 +236,25 @@ static spurdyn_status begin_advance(spurdyn_batch *b, int l)
 
 static bool run_flows(void *ctx, const sim_flows *f);
 
+/* Lane l takes item i, whose job has started with status st (key: the
+ * design whose data the lane is to hold); a failed start is item i's
+ * result at once. */
+static void occupy_lane(spurdyn_batch *b, int l, size_t i, unsigned long key, spurdyn_status st,
+                        spurdyn_status *status)
+{
+    if (!st) {
+        load_lane(b, l, key);
+        st = begin_advance(b, l);
+    }
+    if (st) {
+        sim_job_free(&b->job[l]);
+        *status = st;
+        return;
+    }
+    b->busy[l] = true;
+    b->design[l] = i;
+}
+
 /* Starts design i in lane l; false if the lane kernel cannot take it (then
  * the caller runs it on the scalar path). */
 static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i,
@@ -255,16 +274,8 @@ static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i
         j->flows = run_flows;
         j->flows_ctx = b;
         j->id = ++b->ids;
-        load_lane(b, l, j->id);
-        st = begin_advance(b, l);
     }
-    if (st) {
-        sim_job_free(j);
-        *status = st;
-        return true; /* done: it failed as spurdyn_simulate would */
-    }
-    b->busy[l] = true;
-    b->design[l] = i;
+    occupy_lane(b, l, i, j->id, st, status); /* a failure as spurdyn_simulate's */
     return true;
 }
 
@@ -273,6 +284,15 @@ static void finish_lane(spurdyn_batch *b, int l, spurdyn_status st, spurdyn_stat
     status[b->design[l]] = st;
     sim_job_free(&b->job[l]);
     b->busy[l] = false;
+}
+
+/* After the lane's job decided (status st): its next advance, or its end. */
+static void continue_lane(spurdyn_batch *b, int l, spurdyn_status st, spurdyn_status *status)
+{
+    if (!st && b->job[l].phase != SIM_DONE)
+        st = begin_advance(b, l);
+    if (st || b->job[l].phase == SIM_DONE)
+        finish_lane(b, l, st, status);
 }
 
 static void shoot_due_lanes(spurdyn_batch *b, const bool *due, spurdyn_status *status);
@@ -321,19 +341,15 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
         sim_job *j = &b->job[l];
         b->stats.lane_steps++;
         if (b->plain[l] && p->offgrid[l] == 0.0) {
-            /* substep()'s test: any event whose sign differs at the ends */
+            /* the lane's events in the integrator's order: slots, then backlash */
             const int ne = j->sys.nevents, np = ne - 1;
-            const double *g0 = spurdyn_integrator_start_events(j->it);
-            double g1[LANE_PAIRS + 1];
-            bool crossing = false;
+            double g0[LANE_PAIRS + 1], g1[LANE_PAIRS + 1];
             for (int q = 0; q < ne; q++) {
                 const int r = q < np ? q : LANE_PAIRS;
+                g0[q] = p->g0[r][l];
                 g1[q] = p->g1[r][l];
-                const double a = g0 ? g0[q] : p->g0[r][l];
-                crossing = crossing || (a > 0.0) != (g1[q] > 0.0);
             }
-            if (!crossing) {
-                spurdyn_integrator_accept(j->it, g1, ne);
+            if (spurdyn_integrator_accept(j->it, g0, g1, ne)) {
                 p->commit[l] = 1.0;
                 any_commit = true;
                 b->stats.vector_steps++;
@@ -389,10 +405,7 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
         any_due = any_due || due[l];
         if (!st && due[l])
             continue;
-        if (!st && j->phase != SIM_DONE)
-            st = begin_advance(b, l);
-        if (st || j->phase == SIM_DONE)
-            finish_lane(b, l, st, status);
+        continue_lane(b, l, st, status);
     }
     if (any_due)
         shoot_due_lanes(b, due, status);
@@ -440,37 +453,10 @@ static void start_design(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_s
     *status = spurdyn_simulate(d->models[i], &b->s, NULL, d->results + i, rec, NULL);
 }
 
-static void start_flow(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status)
-{
-    const sim_flows *f = ctx;
-    sim_job *j = &b->job[l];
-    spurdyn_status st = sim_job_start_flow(j, f, (int)i, &b->s);
-    if (!st) {
-        load_lane(b, l, f->key);
-        st = begin_advance(b, l);
-    }
-    if (st) {
-        sim_job_free(j);
-        *status = st;
-        return;
-    }
-    b->busy[l] = true;
-    b->design[l] = i;
-}
-
-/* The shooting's flows of a lane's design, in the lanes of a second engine. */
-static bool run_flows(void *ctx, const sim_flows *f)
-{
-    spurdyn_batch *b = ctx;
-    if (!b->flows && spurdyn_batch_create(&b->s, b->lanes, &b->flows))
-        return false;
-    run_lanes(b->flows, (size_t)f->n, start_flow, (void *)f, f->status);
-    return true;
-}
-
-/* Several designs' flows (each SIM_SHOT_STARTS) as one list of items,
- * interleaved: item i is flow i / nf of design i % nf, so that with lanes
- * refilled in order each lane keeps one design (and its lane data). */
+/* Designs' flows as one list of items, interleaved: item i is flow i / nf
+ * of design i % nf (every design with as many flows when nf > 1), so that
+ * with lanes refilled in order each lane keeps one design (and its lane
+ * data). */
 typedef struct flow_list {
     const sim_flows *f;
     int nf;
@@ -479,8 +465,20 @@ typedef struct flow_list {
 static void start_listed_flow(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status)
 {
     const flow_list *fl = ctx;
-    start_flow(b, l, i / (size_t)fl->nf, (void *)&fl->f[i % (size_t)fl->nf], status);
-    b->design[l] = i; /* the status is the list's */
+    const sim_flows *f = &fl->f[i % (size_t)fl->nf];
+    spurdyn_status st = sim_job_start_flow(&b->job[l], f, (int)(i / (size_t)fl->nf), &b->s);
+    occupy_lane(b, l, i, f->key, st, status);
+}
+
+/* The shooting's flows of a lane's design, in the lanes of a second engine. */
+static bool run_flows(void *ctx, const sim_flows *f)
+{
+    spurdyn_batch *b = ctx;
+    if (!b->flows && spurdyn_batch_create(&b->s, b->lanes, &b->flows))
+        return false;
+    flow_list fl = {.f = f, .nf = 1};
+    run_lanes(b->flows, (size_t)f->n, start_listed_flow, &fl, f->status);
+    return true;
 }
 
 /* The lanes whose shooting is due: their first period maps and monodromies
@@ -529,10 +527,7 @@ static void shoot_due_lanes(spurdyn_batch *b, const bool *due, spurdyn_status *s
         j->memo = q < n && lanes[q] == l ? &memo[q++] : NULL;
         spurdyn_status s = sim_job_shoot(j);
         j->memo = NULL;
-        if (!s && j->phase != SIM_DONE)
-            s = begin_advance(b, l);
-        if (s || j->phase == SIM_DONE)
-            finish_lane(b, l, s, status);
+        continue_lane(b, l, s, status);
     }
 }
 
