@@ -624,6 +624,16 @@ static spurdyn_status begin_window(sim_job *j)
     return SPURDYN_OK;
 }
 
+/* The transient goes on with its next period, or (the budget spent) to the
+ * window. */
+static spurdyn_status next_period(sim_job *j)
+{
+    if (++j->n > j->max_periods)
+        return begin_window(j);
+    begin_period(j);
+    return SPURDYN_OK;
+}
+
 /* The transient's period n is integrated: the steady test; *shot_due when
  * the shooting is to follow (sim_job_shoot). */
 static spurdyn_status transient_period_done(sim_job *j, bool *shot_due)
@@ -656,10 +666,7 @@ static spurdyn_status transient_period_done(sim_job *j, bool *shot_due)
         *shot_due = true;
         return SPURDYN_OK;
     }
-    if (++j->n > j->max_periods)
-        return begin_window(j);
-    begin_period(j);
-    return SPURDYN_OK;
+    return next_period(j);
 }
 
 static shoot_ctx shoot_ctx_of(sim_job *j)
@@ -709,10 +716,7 @@ spurdyn_status sim_job_shoot(sim_job *j)
     }
     res->shooting = SPURDYN_SHOOTING_FELL_BACK;
     j->k_steady = 1;
-    if (++j->n > j->max_periods)
-        return begin_window(j);
-    begin_period(j);
-    return SPURDYN_OK;
+    return next_period(j);
 }
 
 /* The window is integrated: the measures. */
