@@ -44,19 +44,6 @@ typedef struct tol_ctx {
 
 enum { TOL_RECORD = SPURDYN_MC_NMETRICS + 1 }; /* the metrics, then converged */
 
-static spurdyn_status tol_eval(void *ctx, long point, double *rec)
-{
-    const tol_ctx *t = ctx;
-    const long per_cond = (long)t->nlev * t->draws;
-    const int cond = (int)(point / per_cond), lev = (int)(point % per_cond / t->draws),
-              draw = (int)(point % t->draws);
-    bool conv;
-    spurdyn_status st = spurdyn_tolerance_draw(t->base, t->levels[lev] * 1e-6, cond == 1,
-                                               t->base->errors.seed + (uint64_t)draw, rec, &conv);
-    rec[SPURDYN_MC_NMETRICS] = conv;
-    return st;
-}
-
 /* Draws in groups: their simulations share the lanes of a spurdyn_batch. */
 static void tol_eval_group(void *ctx, const long *points, int n, double *const *recs,
                            spurdyn_status *status)
@@ -133,7 +120,6 @@ static int run_tolerance(const cli_options *opt, spurdyn_study *study)
     cli_points pts = {.what = "tolerance",
                       .npoints = (long)conds * nlev * draws,
                       .record_len = TOL_RECORD,
-                      .eval = tol_eval,
                       .eval_group = tol_eval_group,
                       .group = 16,
                       .ctx = &tc,

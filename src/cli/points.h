@@ -17,9 +17,8 @@ typedef struct cli_points {
     const char *what;        /* "sweep", "table", "tolerance": progress and journal header */
     long npoints;            /* points of the run */
     size_t record_len;       /* values per point */
-    spurdyn_point_eval eval; /* thread-safe */
-    /* optional, used instead of eval: groups of up to `group` points at once
-     * (lane-batched evaluation) */
+    spurdyn_point_eval eval; /* thread-safe; unused when eval_group is set */
+    /* or groups of up to `group` points at once (lane-batched evaluation) */
     spurdyn_points_eval_group eval_group;
     int group;
     void *ctx;
