@@ -375,15 +375,6 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
         return SPURDYN_ERR_INVALID_ARG;
     if (n == 0)
         return SPURDYN_OK;
-    if (n == 1 || lanes == 1) { /* lanes would not pay for the engine's set-up */
-        for (int i = 0; i < n; i++) {
-            char scratch[160];
-            status[i] = spurdyn_case_simulate(&cases[i], &results[i],
-                                              reasons ? reasons + (size_t)i * rsize : scratch,
-                                              reasons ? rsize : sizeof scratch);
-        }
-        return SPURDYN_OK;
-    }
     char scratch[160];
     spurdyn_case_model *cm = calloc((size_t)n, sizeof *cm);
     const spurdyn_model **models = calloc((size_t)n, sizeof *models);
@@ -420,7 +411,8 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
         idx[nb] = i;
         models[nb++] = cm[i].model;
     }
-    if ((st = spurdyn_batch_create(&cases[0].sim, lanes, &b)))
+    /* one design would not pay for the lanes' set-up */
+    if ((st = spurdyn_batch_create(&cases[0].sim, nb > 1 ? lanes : 1, &b)))
         goto out;
     spurdyn_batch_simulate(b, (size_t)nb, models, res, NULL, sts);
     for (int k = 0; k < nb; k++) {

@@ -729,6 +729,7 @@ spurdyn_status spurdyn_points_simulate(const spurdyn_case *const *cases, int n,
     st = SPURDYN_OK;
     if (nb == 0)
         goto out;
+    /* one point would not pay for the lanes' set-up */
     if ((st = spurdyn_batch_create(&pr[first].sim, nb > 1 ? lanes : 1, &b)))
         goto out;
     spurdyn_batch_simulate(b, (size_t)nb, models, res, rp, sts);
