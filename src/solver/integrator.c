@@ -367,7 +367,7 @@ bool spurdyn_integrator_accept(spurdyn_integrator *it, const double *g0, const d
 {
     double frac;
     if (first_crossing(it->g_cached ? it->g1 : g0, g1, nevents, &frac) >= 0)
-        return false; /* substep() locates it */
+        return false;                 /* substep() locates it */
     for (int k = 0; k < nevents; k++) /* a handful: no memcpy call */
         it->g1[k] = g1[k];
     it->g_cached = true;
