@@ -91,6 +91,19 @@ spurdyn_status spurdyn_integrator_take(spurdyn_integrator *it, const spurdyn_ode
 const double *spurdyn_integrator_start_events(const spurdyn_integrator *it);
 bool spurdyn_integrator_accept(spurdyn_integrator *it, const double *g0, const double *g1,
                                int nevents);
+/* Runs of plain steps for a caller that steps several at once: after a
+ * prepare() that returned 1, the number of grid steps from the prepared one
+ * (at most max, at least 1) that prepare() would also find plain without
+ * asking for a new breakpoint, the advance's last step excluded unless it is
+ * the prepared one. The segment callback is made for the prepared step only:
+ * the system must keep one segment between breakpoints. t0, h and i give
+ * the grid: step j spans [t0 + j h, t0 + (j + 1) h] (as double products).
+ * accept_run then completes c such steps (what c accept() calls that found
+ * no sign change do), g1 being the events at the end of the last; the caller
+ * prepares the next step as usual. */
+long spurdyn_integrator_plain_run(const spurdyn_integrator *it, long max, double *t0, double *h,
+                                  long *i);
+void spurdyn_integrator_accept_run(spurdyn_integrator *it, long c, const double *g1, int nevents);
 
 typedef struct spurdyn_integrator_stats {
     long rhs_evaluations;

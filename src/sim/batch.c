@@ -164,19 +164,20 @@ static void load_lane(spurdyn_batch *b, int l, unsigned long key)
     p->relief_to_A[l] = c.relief_to_A;
     p->relief_power[l] = c.relief_power;
     p->np[l] = c.pairs;
-    /* the scalar cache's k and relief branches (dk/ds is not read) */
+    /* the scalar cache's k and relief branches (dk/ds is not read) in the
+     * slots the scalar cache fills; the kernel masks the others out of every
+     * result (they keep an earlier design's finite values, or zeros) */
     const double *src = j->run.cache;
     for (int r = 0; r <= p->n; r++, src += SPURDYN_CACHE_PAIRS * SPURDYN_CACHE_STRIDE) {
         double *dst = b->cache + (size_t)r * LANE_ROW;
-        for (int q = 0; q < LANE_PAIRS; q++) {
+        for (int q = 0; q < c.pairs; q++) {
             const double *s = src + q * SPURDYN_CACHE_STRIDE;
             double *d = dst + q * LANE_FIELDS * LANES_MAX + l;
-            const bool used = q < c.pairs; /* the scalar cache fills only those slots */
-            d[0] = used ? s[0] : 0.0;
-            d[LANES_MAX] = used ? s[2] : 0.0;
-            d[2 * LANES_MAX] = used ? s[3] : 0.0;
-            d[3 * LANES_MAX] = used ? s[4] : 0.0;
-            d[4 * LANES_MAX] = used ? s[5] : 0.0;
+            d[0] = s[0];
+            d[LANES_MAX] = s[2];
+            d[2 * LANES_MAX] = s[3];
+            d[3 * LANES_MAX] = s[4];
+            d[4 * LANES_MAX] = s[5];
         }
     }
 }
@@ -273,6 +274,7 @@ static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i
     if (!st) {
         j->flows = run_flows;
         j->flows_ctx = b;
+        j->lane_flows = true;
         j->id = ++b->ids;
     }
     occupy_lane(b, l, i, j->id, st, status); /* a failure as spurdyn_simulate's */
@@ -297,16 +299,49 @@ static void continue_lane(spurdyn_batch *b, int l, spurdyn_status st, spurdyn_st
 
 static void shoot_due_lanes(spurdyn_batch *b, const bool *due, spurdyn_status *status);
 
-/* One grid step of every busy lane. */
+/* Lane l's events of the pack (g: p->g0 or p->g1) in the integrator's
+ * order (slots 0 .. np - 1, then backlash), and back. */
+static void events_from_pack(const spurdyn_batch *b, int l, const double *g, double *out)
+{
+    const int ne = b->job[l].sys.nevents, np = ne - 1;
+    for (int q = 0; q < ne; q++)
+        out[q] = g[(q < np ? q : LANE_PAIRS) * LANES_MAX + l];
+}
+
+static void events_to_pack(spurdyn_batch *b, int l, const double *in)
+{
+    const int ne = b->job[l].sys.nevents, np = ne - 1;
+    for (int q = 0; q <= LANE_PAIRS; q++)
+        b->p->g0[q][l] = q < np ? in[q] : (q == LANE_PAIRS ? in[np] : 1.0);
+}
+
+/* Lane l after the kernel committed c plain steps of a run: its integrator
+ * completes them and prepares the pending one (the same segment). */
+static void commit_run(spurdyn_batch *b, int l, int c)
+{
+    sim_job *j = &b->job[l];
+    double g[LANE_PAIRS + 1], ta, tb;
+    events_from_pack(b, l, b->p->g0[0], g);
+    spurdyn_integrator_accept_run(j->it, c, g, j->sys.nevents);
+    spurdyn_integrator_prepare(j->it, &j->sys, j->y, &ta, &tb);
+    b->left[l] -= c;
+    b->stats.lane_steps += c;
+    b->stats.vector_steps += c;
+}
+
+/* One grid step of every busy lane, or a run of them where every busy
+ * lane has plain steps ahead (no lane in its window: the observer needs
+ * each step). */
 static void lockstep(spurdyn_batch *b, spurdyn_status *status)
 {
     lane_pack *p = b->p;
     const int L = b->lanes;
     int dim = SPURDYN_STATE_DIM + 1, lead = -1, jmax = 0;
-    bool window = false, need_g0 = false;
+    bool window = false, need_g0 = false, all_plain = true;
     for (int l = 0; l < L; l++) {
         b->plain[l] = false;
         p->commit[l] = 0.0;
+        p->active[l] = 0.0;
         if (!b->busy[l])
             continue;
         sim_job *j = &b->job[l];
@@ -318,10 +353,17 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
         p->h[l] = tb - ta;
         if (pr == 1 && b->vec[l]) {
             b->plain[l] = true;
+            p->active[l] = 1.0;
             sync_segment(b, l);
             lead = lead < 0 ? l : lead;
             jmax = j->run.seg_pairs > jmax ? j->run.seg_pairs : jmax;
-            need_g0 = need_g0 || !spurdyn_integrator_start_events(j->it);
+            const double *g0 = spurdyn_integrator_start_events(j->it);
+            p->fresh[l] = g0 ? 0.0 : 1.0;
+            if (g0)
+                events_to_pack(b, l, g0);
+            need_g0 = need_g0 || !g0;
+        } else {
+            all_plain = false;
         }
         window = window || j->phase == SIM_WINDOW;
         dim = (int)j->run.dim > dim ? (int)j->run.dim : dim;
@@ -329,27 +371,38 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
     p->dim = dim;
     p->window = window;
     if (lead >= 0) {
+        long steps = 1;
+        if (all_plain && !window) {
+            steps = 1L << 20;
+            for (int l = 0; l < L; l++) {
+                if (!b->busy[l])
+                    continue;
+                long i;
+                steps =
+                    spurdyn_integrator_plain_run(b->job[l].it, steps, &p->t0[l], &p->hgrid[l], &i);
+                p->istep[l] = (double)i;
+            }
+        }
         p->lead = lead;
         p->jmax = jmax;
         p->need_g0 = need_g0;
-        b->k->step(p);
+        const int c = b->k->run(p, (int)steps);
+        if (c > 0)
+            for (int l = 0; l < L; l++)
+                if (b->busy[l])
+                    commit_run(b, l, c);
     }
-    bool any_commit = false;
+    bool any_commit = false, restarted[LANES_MAX] = {false};
     for (int l = 0; l < L; l++) {
         if (!b->busy[l])
             continue;
         sim_job *j = &b->job[l];
         b->stats.lane_steps++;
         if (b->plain[l] && p->offgrid[l] == 0.0) {
-            /* the lane's events in the integrator's order: slots, then backlash */
-            const int ne = j->sys.nevents, np = ne - 1;
             double g0[LANE_PAIRS + 1], g1[LANE_PAIRS + 1];
-            for (int q = 0; q < ne; q++) {
-                const int r = q < np ? q : LANE_PAIRS;
-                g0[q] = p->g0[r][l];
-                g1[q] = p->g1[r][l];
-            }
-            if (spurdyn_integrator_accept(j->it, g0, g1, ne)) {
+            events_from_pack(b, l, p->g0[0], g0);
+            events_from_pack(b, l, p->g1[0], g1);
+            if (spurdyn_integrator_accept(j->it, g0, g1, j->sys.nevents)) {
                 p->commit[l] = 1.0;
                 any_commit = true;
                 b->stats.vector_steps++;
@@ -358,8 +411,9 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
         }
         from_lane(b, l);
         spurdyn_status st = spurdyn_integrator_take(j->it, &j->sys, j->y);
-        if (st) {
-            finish_lane(b, l, sim_job_advanced(j, st), status);
+        if (st) { /* the job decides: the end, or (a shooting's flow failed) what follows */
+            continue_lane(b, l, sim_job_advanced(j, st), status);
+            restarted[l] = true;
             continue;
         }
         to_lane(b, l);
@@ -370,7 +424,7 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
      * observer would evaluate them in the step's own segment */
     bool outputs = false;
     for (int l = 0; l < L; l++) {
-        if (!b->busy[l] || b->job[l].phase != SIM_WINDOW)
+        if (!b->busy[l] || restarted[l] || b->job[l].phase != SIM_WINDOW)
             continue;
         sim_job *j = &b->job[l];
         const double tb = p->tb[l];
@@ -397,7 +451,7 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
      * shootings due start from flows computed for all their lanes at once */
     bool due[LANES_MAX] = {false}, any_due = false;
     for (int l = 0; l < L; l++) {
-        if (!b->busy[l] || --b->left[l] > 0)
+        if (!b->busy[l] || restarted[l] || --b->left[l] > 0)
             continue;
         sim_job *j = &b->job[l];
         from_lane(b, l);
@@ -411,23 +465,23 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
         shoot_due_lanes(b, due, status);
 }
 
-/* Fills the free lanes with items 0, 1, ... (start puts item i in lane l,
- * or finishes it at once: a failure, or the scalar path) and steps the
- * lanes until every item is done. */
+/* Fills the free lanes with the n items (start puts the i-th item started
+ * in lane l, or finishes it at once: a failure, or the scalar path; the
+ * statuses are indexed by item) and steps the lanes until every item is
+ * done. */
 typedef void (*lane_start)(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status);
 
 static void run_lanes(spurdyn_batch *b, size_t n, lane_start start, void *ctx,
                       spurdyn_status *status)
 {
+    for (size_t i = 0; i < n; i++)
+        status[i] = SPURDYN_OK;
     size_t next = 0;
     for (;;) {
         bool any = false;
         for (int l = 0; l < b->lanes; l++) {
-            while (!b->busy[l] && next < n) {
-                size_t i = next++;
-                status[i] = SPURDYN_OK;
-                start(b, l, i, ctx, status + i);
-            }
+            while (!b->busy[l] && next < n)
+                start(b, l, next++, ctx, status);
             any = any || b->busy[l];
         }
         if (!any)
@@ -445,6 +499,7 @@ typedef struct designs {
 static void start_design(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status)
 {
     const designs *d = ctx;
+    status += i;
     spurdyn_sim_record *rec = d->records ? d->records[i] : NULL;
     b->stats.designs++;
     if (b->k && start_lane(b, l, d->models[i], i, d->results + i, rec, status))
@@ -453,21 +508,36 @@ static void start_design(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_s
     *status = spurdyn_simulate(d->models[i], &b->s, NULL, d->results + i, rec, NULL);
 }
 
-/* Designs' flows as one list of items, interleaved: item i is flow i / nf
- * of design i % nf (every design with as many flows when nf > 1), so that
- * with lanes refilled in order each lane keeps one design (and its lane
- * data). */
+/* Designs' flows as one list of items: item m nf + q is flow m of design
+ * q (every design with as many flows when nf > 1). A free lane takes a
+ * flow of the design whose data it holds, else one of the design with the
+ * most flows left, so that lanes seldom load another design's data. */
 typedef struct flow_list {
     const sim_flows *f;
     int nf;
+    int started[LANES_MAX]; /* flows of design q started so far */
 } flow_list;
 
 static void start_listed_flow(spurdyn_batch *b, int l, size_t i, void *ctx, spurdyn_status *status)
 {
-    const flow_list *fl = ctx;
-    const sim_flows *f = &fl->f[i % (size_t)fl->nf];
-    spurdyn_status st = sim_job_start_flow(&b->job[l], f, (int)(i / (size_t)fl->nf), &b->s);
-    occupy_lane(b, l, i, f->key, st, status);
+    flow_list *fl = ctx;
+    (void)i; /* the lane's pick instead of the order */
+    int q = -1;
+    for (int d = 0; d < fl->nf; d++) {
+        const int left = fl->f[d].n - fl->started[d];
+        if (left <= 0)
+            continue;
+        if (fl->f[d].key == b->lane_key[l]) {
+            q = d;
+            break;
+        }
+        if (q < 0 || left > fl->f[q].n - fl->started[q])
+            q = d;
+    }
+    const int m = fl->started[q]++;
+    const size_t item = (size_t)m * (size_t)fl->nf + (size_t)q;
+    spurdyn_status st = sim_job_start_flow(&b->job[l], &fl->f[q], m, &b->s);
+    occupy_lane(b, l, item, fl->f[q].key, st, status + item);
 }
 
 /* The shooting's flows of a lane's design, in the lanes of a second engine. */

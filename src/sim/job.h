@@ -20,7 +20,10 @@ typedef struct sim_window_obs {
     spurdyn_sim_record *rec;
 } sim_window_obs;
 
-typedef enum sim_phase { SIM_TRANSIENT, SIM_WINDOW, SIM_FLOW, SIM_DONE } sim_phase;
+/* SIM_SHOOT: the job's lane integrates a flow its shooting asked for */
+typedef enum sim_phase { SIM_TRANSIENT, SIM_WINDOW, SIM_FLOW, SIM_SHOOT, SIM_DONE } sim_phase;
+
+typedef struct sim_shot sim_shot; /* a shooting under way (simulate.c) */
 
 /* Flows of the transient's ODE from n states over k steady periods from t0
  * (the shooting's period map): out[i] and status[i] as the scalar flow(). */
@@ -87,6 +90,11 @@ typedef struct sim_job {
     void *flows_ctx;
     unsigned long id;          /* the batch's number for the design (0: none) */
     const sim_flow_memo *memo; /* flows computed ahead for the shooting due (may be NULL) */
+    /* the shooting under way; lane_flows: its single flows (Newton's period
+     * maps, the check periods) run as the job's own advances (phase
+     * SIM_SHOOT) instead of inside sim_job_shoot */
+    sim_shot *shot;
+    bool lane_flows;
     /* phase SIM_FLOW: one flow of a sim_flows */
     const sim_flows *flow;
     int flow_index, flow_done;
@@ -96,8 +104,9 @@ typedef struct sim_job {
 spurdyn_status sim_job_start(sim_job *j, const spurdyn_model *m, const spurdyn_sim_settings *s,
                              const double *y0, spurdyn_sim_result *res, spurdyn_sim_record *record,
                              double *y_end);
-/* After the advance (st: the integrator's status): the next advance, or
- * phase SIM_DONE with the results filled in. */
+/* After the advance (st: the integrator's status, which for a flow of the
+ * shooting is the flow's): the next advance, or phase SIM_DONE with the
+ * results filled in. */
 spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st);
 /* sim_job_advanced in two parts, for a driver that computes the shooting's
  * first flows ahead (several designs' at once): _begin does everything up

@@ -46,10 +46,14 @@ typedef struct lane_pack {
     double offset[LANE_PAIRS][LANES_MAX], rw0[LANE_PAIRS][LANES_MAX], rw1[LANE_PAIRS][LANES_MAX];
     /* the step [ta, tb], h = tb - ta */
     lane_vec ta, tb, h;
+    /* a run of plain steps: step j of lane l spans [t0 + j hgrid, t0 + (j + 1) hgrid], the
+     * first being istep; active: the lanes stepped (1.0); fresh: no cached g0 (1.0) */
+    lane_vec t0, hgrid, istep, active, fresh;
     double y[LANE_DIM][LANES_MAX], trial[LANE_DIM][LANES_MAX];
     double k1[LANE_DIM][LANES_MAX], k2[LANE_DIM][LANES_MAX], k3[LANE_DIM][LANES_MAX];
     double k4[LANE_DIM][LANES_MAX], tmp[LANE_DIM][LANES_MAX];
-    /* events at (ta, y) and (tb, trial): slots 0 .. LANE_PAIRS - 1, then backlash */
+    /* events at (ta, y) (given where not fresh) and (tb, trial): slots 0 ..
+     * LANE_PAIRS - 1 (1.0 beyond the segment's pairs), then backlash */
     double g0[LANE_PAIRS + 1][LANES_MAX], g1[LANE_PAIRS + 1][LANES_MAX];
     lane_vec offgrid; /* nonzero: a stage left the grid or the lead's row */
     lane_vec commit;  /* set by the driver: y = trial for these lanes */
@@ -60,7 +64,13 @@ typedef struct lane_pack {
 typedef struct lane_kernel {
     int lanes;
     const char *name;
-    void (*step)(lane_pack *p);   /* trial, g0, g1, offgrid from y over [ta, tb] */
+    /* Up to `steps` grid steps from y over [ta, tb] and the grid steps
+     * after it: every step before the last that no active lane has to
+     * leave to the scalar code (an event changing sign, a stage off the
+     * grid) is committed (y, g0, ta, tb advance); the step after them is
+     * left pending (trial, g0, g1, offgrid, ta, tb, h). Returns the steps
+     * committed. */
+    int (*run)(lane_pack *p, int steps);
     void (*commit)(lane_pack *p); /* y = trial where commit */
     void (*output)(lane_pack *p); /* the outputs and out_offgrid at (tb, y) */
 } lane_kernel;

@@ -140,15 +140,14 @@ static inline void rhs(const lane_pack *p, const consts *c, vd t, const vd *y, v
 }
 
 /* The event functions at (t, y): events() of model.c. */
-static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y,
-                          double (*g)[LANES_MAX])
+static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y, vd *g)
 {
     const vd delta = delta_of(c, y, 1, 2, 5, 4);
     const vd f = t * c->inv_T_m - c->cycle;
     const vm p2 = V(p->relief_power) == 2.0;
     const vd len = V(p->relief_length), from_E = V(p->relief_from_E), to_A = V(p->relief_to_A);
     for (int j = p->jmax; j < LANE_PAIRS; j++)
-        W(g[j]) = splat(1.0); /* no lane has a pair in these slots */
+        g[j] = splat(1.0); /* no lane has a pair in these slots */
     for (int j = 0; j < p->jmax; j++) {
         /* spurdyn_relief_view_branches() at the slot's roll */
         const vd roll = V(p->roll_A) + (f + j) * V(p->base_pitch);
@@ -157,42 +156,91 @@ static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y
         const vd bE = sel(p2, xE * xE, xE), bA = sel(p2, xA * xA, xA);
         const double ecc = 0.0;
         const vd gj = delta - (c->rw0[j] * bE + c->rw1[j] * bA + c->offset[j] + ecc);
-        W(g[j]) = sel(splat(j) < c->pairs, gj, splat(1.0));
+        g[j] = sel(splat(j) < c->pairs, gj, splat(1.0));
     }
-    W(g[LANE_PAIRS]) = delta + c->backlash;
+    g[LANE_PAIRS] = delta + c->backlash;
 }
 
-static void step(lane_pack *p)
+/* One RK4 step over [ta, tb] from y into out (rk4_impl: the stages at ta,
+ * ta + h/2 (twice) and ta + h with h = tb - ta). */
+static inline void rk4(const lane_pack *p, const consts *c, vd ta, vd tb, const vd *y, vd *out,
+                       vd *off)
 {
     const int n = p->dim;
-    consts c;
-    load_consts(p, &c);
-    vd y[LANE_DIM], k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
-    for (int i = 0; i < n; i++)
-        y[i] = V(p->y[i]);
-    const vd ta = V(p->ta), h = V(p->h);
-    vd off = splat(0.0);
-    /* rk4_impl: the stages at ta, ta + h/2 (twice) and ta + h */
-    rhs(p, &c, ta, y, k1, &off);
+    const vd h = tb - ta;
+    vd k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
+    rhs(p, c, ta, y, k1, off);
     const vd th = ta + 0.5 * h;
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k1[i];
-    rhs(p, &c, th, tmp, k2, &off);
+    rhs(p, c, th, tmp, k2, off);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k2[i];
-    rhs(p, &c, th, tmp, k3, &off);
+    rhs(p, c, th, tmp, k3, off);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + h * k3[i];
-    rhs(p, &c, ta + h, tmp, k4, &off);
+    rhs(p, c, ta + h, tmp, k4, off);
     const vd h6 = h / 6.0;
+    for (int i = 0; i < n; i++)
+        out[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+static int run(lane_pack *p, int steps)
+{
+    const int n = p->dim, ng = LANE_PAIRS + 1;
+    consts c;
+    load_consts(p, &c);
+    vd y[LANE_DIM], trial[LANE_DIM], g0[LANE_PAIRS + 1], g1[LANE_PAIRS + 1];
+    for (int i = 0; i < n; i++)
+        y[i] = V(p->y[i]);
+    vd ta = V(p->ta), tb = V(p->tb);
+    for (int q = 0; q < ng; q++)
+        g0[q] = V(p->g0[q]);
+    if (p->need_g0) {
+        events(p, &c, ta, y, g1);
+        const vm fresh = V(p->fresh) != 0.0;
+        for (int q = 0; q < ng; q++)
+            g0[q] = sel(fresh, g1[q], g0[q]);
+    }
+    const vm active = V(p->active) != 0.0;
+    int s = 0;
+    vd off;
+    for (;; s++) {
+        off = splat(0.0);
+        rk4(p, &c, ta, tb, y, trial, &off);
+        events(p, &c, tb, trial, g1);
+        if (s + 1 >= steps)
+            break;
+        /* first_crossing's test: a sign change of any event */
+        vm stop = off != 0.0;
+        for (int q = 0; q < ng; q++)
+            stop |= (g0[q] > 0.0) != (g1[q] > 0.0);
+        stop &= active;
+        bool any = false;
+        for (int l = 0; l < LANES; l++)
+            any |= stop[l] != 0;
+        if (any)
+            break;
+        for (int i = 0; i < n; i++)
+            y[i] = trial[i];
+        for (int q = 0; q < ng; q++)
+            g0[q] = g1[q];
+        ta = tb;
+        tb = V(p->t0) + (V(p->istep) + (double)(s + 2)) * V(p->hgrid);
+    }
     for (int i = 0; i < n; i++) {
-        tmp[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        W(p->trial[i]) = tmp[i];
+        W(p->y[i]) = y[i];
+        W(p->trial[i]) = trial[i];
+    }
+    for (int q = 0; q < ng; q++) {
+        W(p->g0[q]) = g0[q];
+        W(p->g1[q]) = g1[q];
     }
     W(p->offgrid) = off;
-    if (p->need_g0)
-        events(p, &c, ta, y, p->g0);
-    events(p, &c, V(p->tb), tmp, p->g1);
+    W(p->ta) = ta;
+    W(p->tb) = tb;
+    W(p->h) = tb - ta;
+    return s;
 }
 
 static void commit(lane_pack *p)
@@ -227,6 +275,6 @@ static void output(lane_pack *p)
 
 const lane_kernel *KERNEL_NAME(void)
 {
-    static const lane_kernel k = {LANES, STR(KERNEL_NAME), step, commit, output};
+    static const lane_kernel k = {LANES, STR(KERNEL_NAME), run, commit, output};
     return &k;
 }

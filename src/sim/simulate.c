@@ -209,12 +209,11 @@ typedef struct shoot_ctx {
     spurdyn_sim_result *res;
 } shoot_ctx;
 
-/* x(t0) -> x(t0 + k P) on the transient's grid. */
-/* The memo's entry for a flow from x over k periods from c->t0, or -1. */
-static int memo_find(const shoot_ctx *c, int k, const double *x)
+/* The memo's entry for a flow from x over k periods from t0, or -1. */
+static int memo_find(const shoot_ctx *c, double t0, int k, const double *x)
 {
     const sim_flow_memo *mm = c->memo;
-    if (!mm || mm->k != k || mm->t0 != c->t0)
+    if (!mm || mm->k != k || mm->t0 != t0)
         return -1;
     for (int i = 0; i < mm->n; i++)
         if (!memcmp(x, mm->x[i], sizeof mm->x[i]))
@@ -222,24 +221,36 @@ static int memo_find(const shoot_ctx *c, int k, const double *x)
     return -1;
 }
 
-static spurdyn_status flow(const shoot_ctx *c, int k, const double *x, double *out)
+/* The memo's result for the flow, counting its work; false if it has none. */
+static bool memo_flow(const shoot_ctx *c, double t0, int k, const double *x, double *out,
+                      spurdyn_status *st)
 {
-    const int hit = memo_find(c, k, x);
-    if (hit >= 0) {
-        const sim_flow_memo *mm = c->memo;
-        c->res->rhs_evaluations += mm->work[hit][0];
-        c->res->event_splits += mm->work[hit][1];
-        if (!mm->st[hit])
-            memcpy(out, mm->out[hit], sizeof mm->out[hit]);
-        return mm->st[hit];
-    }
+    const int hit = memo_find(c, t0, k, x);
+    if (hit < 0)
+        return false;
+    const sim_flow_memo *mm = c->memo;
+    c->res->rhs_evaluations += mm->work[hit][0];
+    c->res->event_splits += mm->work[hit][1];
+    if (!mm->st[hit])
+        memcpy(out, mm->out[hit], sizeof mm->out[hit]);
+    *st = mm->st[hit];
+    return true;
+}
+
+/* x(t0) -> x(t0 + k P) on the transient's grid (period j over
+ * [t0 + j P, t0 + (j + 1) P], its quadratures from 0). */
+static spurdyn_status flow(const shoot_ctx *c, double t0, int k, const double *x, double *out)
+{
+    spurdyn_status st;
+    if (memo_flow(c, t0, k, x, out, &st))
+        return st;
     double y[MAXDIM] = {0};
     memcpy(y, x, sizeof(double) * SPURDYN_STATE_DIM);
     for (int j = 0; j < k; j++) {
         for (size_t i = SPURDYN_STATE_DIM; i < c->run->dim; i++)
             y[i] = 0.0;
-        spurdyn_status st = spurdyn_integrator_advance(
-            c->it, c->sys, c->t0 + j * c->P, c->t0 + (j + 1) * c->P, c->steps, y, NULL, NULL);
+        st = spurdyn_integrator_advance(c->it, c->sys, t0 + j * c->P, t0 + (j + 1) * c->P, c->steps,
+                                        y, NULL, NULL);
         if (st)
             return st;
     }
@@ -283,228 +294,320 @@ static void monodromy_starts(const double *sc, const double *z, double (*zp)[SPU
     }
 }
 
+/* ---- the shooting as a sequence of flows ----------------------------------
+ * Newton on x(kP) = x(0) from the transient state hist[0] (hist[j]: j
+ * periods earlier), the safeguards, then two check periods. Written as
+ * steps between the single flows it needs (each Newton iteration's period
+ * map, the period-1 test, the check periods): shoot_start and shoot_resume
+ * return SHOOT_FLOW with the flow asked for in the shot (from x over fk
+ * periods from ft0); the caller integrates it (flow(), or a lane of the
+ * batch on the same integrator), puts its end state and status in out and
+ * fst and resumes. The monodromy's D flows are computed inside (the memo,
+ * the flows callback, or flow()). */
+typedef enum shoot_next { SHOOT_FLOW, SHOOT_ACCEPTED, SHOOT_FELL_BACK } shoot_next;
+typedef enum shoot_stage { SH_MAP, SH_ONCE, SH_CHECK1, SH_CHECK2 } shoot_stage;
+
+enum { D = SPURDYN_STATE_DIM, DR = D - 2 };
+
+struct sim_shot {
+    shoot_stage stage;
+    int k, iter, jacobians;
+    bool have_svd;
+    double resid, prev_resid, newton_tol;
+    double sc[D], hist0[D], z[D], F0[D], r[D], F_first[D], a[D];
+    gsl_matrix *A, *Q, *R, *M, *J, *V, *C, *Mlin;
+    gsl_vector *S, *work, *tau;
+    gsl_eigen_nonsymm_workspace *ew;
+    gsl_vector_complex *mu;
+    /* the flow asked for and, once integrated, its end state and status */
+    int fk;
+    double ft0, x[D], out[D];
+    spurdyn_status fst;
+    /* a flow in the job's lane: periods done; the transient's state meanwhile */
+    int done;
+    double y_saved[MAXDIM];
+};
+
+static void shot_free(sim_shot *sh)
+{
+    if (!sh)
+        return;
+    gsl_matrix_free(sh->A);
+    gsl_matrix_free(sh->Q);
+    gsl_matrix_free(sh->R);
+    gsl_matrix_free(sh->C);
+    gsl_vector_free(sh->tau);
+    gsl_matrix_free(sh->Mlin);
+    gsl_matrix_free(sh->J);
+    gsl_matrix_free(sh->M);
+    gsl_matrix_free(sh->V);
+    gsl_vector_free(sh->S);
+    gsl_vector_free(sh->work);
+    gsl_eigen_nonsymm_free(sh->ew);
+    gsl_vector_complex_free(sh->mu);
+    free(sh);
+}
+
 #define FALL_BACK(...)                                                                             \
     do {                                                                                           \
         snprintf(res->shooting_reason, sizeof res->shooting_reason, __VA_ARGS__);                  \
-        goto out;                                                                                  \
+        return SHOOT_FELL_BACK;                                                                    \
     } while (0)
 
-/* Newton on x(kP) = x(0) from the transient state hist[0] (hist[j]: j
- * periods earlier). On success x holds a point of the orbit at
- * t0 + 2 k P (after the check periods) and the return is true. */
-static bool shoot(const shoot_ctx *c, double (*hist)[SPURDYN_STATE_DIM], int nhist, double *x,
-                  int *k_out, spurdyn_sim_result *res)
+static shoot_next ask(sim_shot *sh, shoot_stage stage, int k, double t0, const double *x)
 {
-    enum { D = SPURDYN_STATE_DIM };
-    double sc[D];
-    state_scale(c->info, sc);
-    int k = shot_period(sc, hist, nhist);
-    *k_out = k;
-    res->shooting_period = k;
+    sh->stage = stage;
+    sh->fk = k;
+    sh->ft0 = t0;
+    memcpy(sh->x, x, sizeof sh->x);
+    return SHOOT_FLOW;
+}
+
+static shoot_next shoot_start(const shoot_ctx *c, double (*hist)[D], int nhist, sim_shot *sh,
+                              spurdyn_sim_result *res)
+{
+    state_scale(c->info, sh->sc);
+    const double *sc = sh->sc;
+    sh->k = shot_period(sc, hist, nhist);
+    res->shooting_period = sh->k;
     /* The rigid-body rotation: phi_D = phi_1 = 1, phi_2 = phi_L = r_b1 / r_b2
      * (no mesh or shaft deflection). Its angle a is neutral (M a = a) and its
      * speed b nearly so (M b = b + drift along a): Q (orthogonal) has a as
      * column 0 and b in the span of columns 0..1, in scaled coordinates. */
-    enum { DR = D - 2 };
-    gsl_matrix *A = gsl_matrix_calloc(D, 2), *Q = gsl_matrix_alloc(D, D),
-               *R = gsl_matrix_alloc(D, 2), *M = gsl_matrix_alloc(D, D),
-               *J = gsl_matrix_alloc(D, D - 1), *V = gsl_matrix_alloc(D - 1, D - 1),
-               *C = gsl_matrix_alloc(DR, DR), *Mlin = gsl_matrix_alloc(D, D);
-    gsl_vector *S = gsl_vector_alloc(D - 1), *work = gsl_vector_alloc(D - 1),
-               *tau = gsl_vector_alloc(2);
-    gsl_eigen_nonsymm_workspace *ew = gsl_eigen_nonsymm_alloc(DR);
-    gsl_vector_complex *mu = gsl_vector_complex_alloc(DR);
-    bool accepted = false;
-    if (!A || !Q || !R || !M || !J || !V || !C || !Mlin || !S || !work || !tau || !ew || !mu)
+    sh->A = gsl_matrix_calloc(D, 2), sh->Q = gsl_matrix_alloc(D, D), sh->R = gsl_matrix_alloc(D, 2);
+    sh->M = gsl_matrix_alloc(D, D), sh->J = gsl_matrix_alloc(D, D - 1);
+    sh->V = gsl_matrix_alloc(D - 1, D - 1), sh->C = gsl_matrix_alloc(DR, DR);
+    sh->Mlin = gsl_matrix_alloc(D, D);
+    sh->S = gsl_vector_alloc(D - 1), sh->work = gsl_vector_alloc(D - 1);
+    sh->tau = gsl_vector_alloc(2);
+    sh->ew = gsl_eigen_nonsymm_alloc(DR);
+    sh->mu = gsl_vector_complex_alloc(DR);
+    if (!sh->A || !sh->Q || !sh->R || !sh->M || !sh->J || !sh->V || !sh->C || !sh->Mlin || !sh->S ||
+        !sh->work || !sh->tau || !sh->ew || !sh->mu)
         FALL_BACK("out of memory");
-    {
-        const double ratio = c->info->base_radius[0] / c->info->base_radius[1];
-        const double rig[4] = {1.0, 1.0, ratio, ratio};
-        for (int i = 0; i < 4; i++) {
-            gsl_matrix_set(A, (size_t)i, 0, rig[i] / sc[i]);
-            gsl_matrix_set(A, (size_t)(6 + i), 1, rig[i] / sc[6 + i]);
-        }
-        gsl_linalg_QR_decomp(A, tau);
-        gsl_linalg_QR_unpack(A, tau, Q, R);
+    const double ratio = c->info->base_radius[0] / c->info->base_radius[1];
+    const double rig[4] = {1.0, 1.0, ratio, ratio};
+    for (int i = 0; i < 4; i++) {
+        gsl_matrix_set(sh->A, (size_t)i, 0, rig[i] / sc[i]);
+        gsl_matrix_set(sh->A, (size_t)(6 + i), 1, rig[i] / sc[6 + i]);
     }
-    double z[D], F0[D], r[D], F_first[D], resid = INFINITY;
-    memcpy(z, hist[0], sizeof z);
-    const double h = monodromy_h, newton_tol = fmax(1e-3 * c->tol, 1e-12);
-    /* Newton with a chord update: the monodromy is recomputed only when the
-     * residual falls by less than 10x in an iteration (each monodromy costs
-     * D period maps, a chord iteration one) */
-    int iter, jacobians = 0;
-    double prev_resid = INFINITY;
-    bool have_svd = false;
-    for (iter = 0; iter < 16; iter++) {
-        if (flow(c, k, z, F0))
-            FALL_BACK("the period map failed at Newton iteration %d", iter);
-        if (iter == 0)
-            memcpy(F_first, F0, sizeof F_first); /* one more transient period */
-        resid = 0.0;
-        for (int i = 0; i < D; i++) {
-            r[i] = (F0[i] - z[i]) / sc[i];
-            resid = fmax(resid, fabs(r[i]));
+    gsl_linalg_QR_decomp(sh->A, sh->tau);
+    gsl_linalg_QR_unpack(sh->A, sh->tau, sh->Q, sh->R);
+    memcpy(sh->hist0, hist[0], sizeof sh->hist0);
+    memcpy(sh->z, hist[0], sizeof sh->z);
+    sh->resid = INFINITY;
+    sh->newton_tol = fmax(1e-3 * c->tol, 1e-12);
+    sh->iter = 0;
+    sh->jacobians = 0;
+    sh->prev_resid = INFINITY;
+    sh->have_svd = false;
+    return ask(sh, SH_MAP, sh->k, c->t0, sh->z);
+}
+
+/* The monodromy by forward differences around z, in scaled coordinates,
+ * into M; its D flows in lanes when the caller has them. */
+static bool monodromy(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res)
+{
+    const double *sc = sh->sc;
+    double zp[D][D], Fp[D][D];
+    spurdyn_status fst[D];
+    monodromy_starts(sc, sh->z, zp);
+    bool memo_all = true;
+    for (int j = 0; j < D && memo_all; j++)
+        memo_all = memo_find(c, c->t0, sh->k, zp[j]) >= 0;
+    const sim_flows fl = {.m = c->m,
+                          .run = c->run,
+                          .t0 = c->t0,
+                          .P = c->P,
+                          .steps = c->steps,
+                          .k = sh->k,
+                          .n = D,
+                          .x = (const double(*)[D])zp,
+                          .out = Fp,
+                          .status = fst,
+                          .res = res,
+                          .key = c->id};
+    if (memo_all || !c->flows || !c->flows(c->flows_ctx, &fl))
+        for (int j = 0; j < D; j++)
+            fst[j] = flow(c, c->t0, sh->k, zp[j], Fp[j]);
+    for (int j = 0; j < D; j++) {
+        if (fst[j])
+            return false;
+        for (int i = 0; i < D; i++)
+            gsl_matrix_set(sh->M, (size_t)i, (size_t)j,
+                           (Fp[j][i] - sh->F0[i]) / sc[i] / monodromy_h);
+    }
+    return true;
+}
+
+static shoot_next newton_done(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res);
+
+/* Newton with a chord update: the monodromy is recomputed only when the
+ * residual falls by less than 10x in an iteration (each monodromy costs D
+ * period maps, a chord iteration one). F0 = the period map of z. */
+static shoot_next newton_map_done(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res)
+{
+    const double *sc = sh->sc;
+    if (sh->fst)
+        FALL_BACK("the period map failed at Newton iteration %d", sh->iter);
+    memcpy(sh->F0, sh->out, sizeof sh->F0);
+    if (sh->iter == 0)
+        memcpy(sh->F_first, sh->F0, sizeof sh->F_first); /* one more transient period */
+    double resid = 0.0;
+    for (int i = 0; i < D; i++) {
+        sh->r[i] = (sh->F0[i] - sh->z[i]) / sc[i];
+        resid = fmax(resid, fabs(sh->r[i]));
+    }
+    sh->resid = resid;
+    if (resid < sh->newton_tol)
+        return newton_done(c, sh, res);
+    if (!sh->have_svd || resid > 0.1 * sh->prev_resid) {
+        if (sh->jacobians == 4) {
+            /* stalled (a non-smooth map): an orbit within a tenth of the
+             * steady tolerance may still pass the checks below */
+            if (resid < 0.1 * c->tol)
+                return newton_done(c, sh, res);
+            FALL_BACK("Newton stalled after %d monodromies (residual %.3g)", sh->jacobians, resid);
         }
-        if (resid < newton_tol)
-            break;
-        if (!have_svd || resid > 0.1 * prev_resid) {
-            if (jacobians == 4) {
-                /* stalled (a non-smooth map): an orbit within a tenth of the
-                 * steady tolerance may still pass the checks below */
-                if (resid < 0.1 * c->tol)
-                    break;
-                FALL_BACK("Newton stalled after %d monodromies (residual %.3g)", jacobians, resid);
-            }
-            /* the monodromy by forward differences, in scaled coordinates;
-             * its D flows in lanes when the caller has them */
-            double zp[D][D], Fp[D][D];
-            spurdyn_status fst[D];
-            monodromy_starts(sc, z, zp);
-            bool memo_all = true;
-            for (int j = 0; j < D && memo_all; j++)
-                memo_all = memo_find(c, k, zp[j]) >= 0;
-            const sim_flows fl = {.m = c->m,
-                                  .run = c->run,
-                                  .t0 = c->t0,
-                                  .P = c->P,
-                                  .steps = c->steps,
-                                  .k = k,
-                                  .n = D,
-                                  .x = (const double(*)[D])zp,
-                                  .out = Fp,
-                                  .status = fst,
-                                  .res = res,
-                                  .key = c->id};
-            if (memo_all || !c->flows || !c->flows(c->flows_ctx, &fl))
+        if (!monodromy(c, sh, res))
+            FALL_BACK("the period map failed in the monodromy (iteration %d)", sh->iter);
+        /* J = (M - I) Q[:, 1:]: corrections orthogonal to the neutral
+         * rigid angle, which the period map cannot fix */
+        for (int i = 0; i < D; i++)
+            for (int q = 1; q < D; q++) {
+                double v = -gsl_matrix_get(sh->Q, (size_t)i, (size_t)q);
                 for (int j = 0; j < D; j++)
-                    fst[j] = flow(c, k, zp[j], Fp[j]);
-            for (int j = 0; j < D; j++) {
-                if (fst[j])
-                    FALL_BACK("the period map failed in the monodromy (iteration %d)", iter);
-                for (int i = 0; i < D; i++)
-                    gsl_matrix_set(M, (size_t)i, (size_t)j, (Fp[j][i] - F0[i]) / sc[i] / h);
+                    v += gsl_matrix_get(sh->M, (size_t)i, (size_t)j) *
+                         gsl_matrix_get(sh->Q, (size_t)j, (size_t)q);
+                gsl_matrix_set(sh->J, (size_t)i, (size_t)(q - 1), v);
             }
-            /* J = (M - I) Q[:, 1:]: corrections orthogonal to the neutral
-             * rigid angle, which the period map cannot fix */
-            for (int i = 0; i < D; i++)
-                for (int q = 1; q < D; q++) {
-                    double v = -gsl_matrix_get(Q, (size_t)i, (size_t)q);
-                    for (int j = 0; j < D; j++)
-                        v += gsl_matrix_get(M, (size_t)i, (size_t)j) *
-                             gsl_matrix_get(Q, (size_t)j, (size_t)q);
-                    gsl_matrix_set(J, (size_t)i, (size_t)(q - 1), v);
-                }
-            gsl_linalg_SV_decomp(J, V, S, work); /* J now holds U */
-            have_svd = true;
-            jacobians++;
-        }
-        prev_resid = resid;
-        /* the least-squares step u of J u = -r, then z += Q[:, 1:] u */
-        const double smax = gsl_vector_get(S, 0);
-        double u[D - 1] = {0};
-        for (int q = 0; q < D - 1; q++) {
-            double sq = gsl_vector_get(S, (size_t)q);
-            if (!(sq > 1e-12 * smax))
-                continue;
-            double ur = 0.0;
-            for (int i = 0; i < D; i++)
-                ur += gsl_matrix_get(J, (size_t)i, (size_t)q) * r[i];
-            for (int i = 0; i < D - 1; i++)
-                u[i] -= gsl_matrix_get(V, (size_t)i, (size_t)q) * ur / sq;
-        }
-        for (int i = 0; i < D; i++) {
-            double step = 0.0;
-            for (int q = 1; q < D; q++)
-                step += gsl_matrix_get(Q, (size_t)i, (size_t)q) * u[q - 1];
-            z[i] += step * sc[i];
-        }
+        gsl_linalg_SV_decomp(sh->J, sh->V, sh->S, sh->work); /* J now holds U */
+        sh->have_svd = true;
+        sh->jacobians++;
     }
-    res->newton_iterations = iter;
-    if (k > 1 && (resid < newton_tol || resid < 0.1 * c->tol)) {
-        /* a period-1 orbit is also k-periodic: say period 1 if it is */
-        double once[D];
-        if (!flow(c, 1, z, once) && scaled_dist(sc, once, z) < c->tol) {
-            k = 1;
-            *k_out = 1;
-            res->shooting_period = 1;
-        }
+    sh->prev_resid = resid;
+    /* the least-squares step u of J u = -r, then z += Q[:, 1:] u */
+    const double smax = gsl_vector_get(sh->S, 0);
+    double u[D - 1] = {0};
+    for (int q = 0; q < D - 1; q++) {
+        double sq = gsl_vector_get(sh->S, (size_t)q);
+        if (!(sq > 1e-12 * smax))
+            continue;
+        double ur = 0.0;
+        for (int i = 0; i < D; i++)
+            ur += gsl_matrix_get(sh->J, (size_t)i, (size_t)q) * sh->r[i];
+        for (int i = 0; i < D - 1; i++)
+            u[i] -= gsl_matrix_get(sh->V, (size_t)i, (size_t)q) * ur / sq;
     }
-    if (!(resid < newton_tol) && !(jacobians == 4 && resid < 0.1 * c->tol))
+    for (int i = 0; i < D; i++) {
+        double step = 0.0;
+        for (int q = 1; q < D; q++)
+            step += gsl_matrix_get(sh->Q, (size_t)i, (size_t)q) * u[q - 1];
+        sh->z[i] += step * sc[i];
+    }
+    if (++sh->iter == 16)
+        return newton_done(c, sh, res);
+    return ask(sh, SH_MAP, sh->k, c->t0, sh->z);
+}
+
+static shoot_next safeguards(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res);
+
+static shoot_next newton_done(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res)
+{
+    res->newton_iterations = sh->iter;
+    /* a period-1 orbit is also k-periodic: say period 1 if it is */
+    if (sh->k > 1 && (sh->resid < sh->newton_tol || sh->resid < 0.1 * c->tol))
+        return ask(sh, SH_ONCE, 1, c->t0, sh->z);
+    return safeguards(c, sh, res);
+}
+
+static shoot_next once_done(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res)
+{
+    if (!sh->fst && scaled_dist(sh->sc, sh->out, sh->z) < c->tol) {
+        sh->k = 1;
+        res->shooting_period = 1;
+    }
+    return safeguards(c, sh, res);
+}
+
+static shoot_next safeguards(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res)
+{
+    const double *sc = sh->sc, resid = sh->resid;
+    if (!(resid < sh->newton_tol) && !(sh->jacobians == 4 && resid < 0.1 * c->tol))
         FALL_BACK("Newton did not converge in 16 iterations (residual %.3g)", resid);
-    if (!have_svd)
+    if (!sh->have_svd)
         FALL_BACK("the transient state was already periodic");
     /* Floquet multipliers of the last monodromy on the quotient by the rigid
      * rotation (its angle and speed span an invariant subspace, multipliers
      * 1): C = Q[:, 2:]^T M Q[:, 2:]; every one must be inside the unit circle */
-    gsl_matrix_memcpy(Mlin, M);
+    gsl_matrix_memcpy(sh->Mlin, sh->M);
     for (int p = 0; p < DR; p++)
         for (int q = 0; q < DR; q++) {
             double v = 0.0;
             for (int i = 0; i < D; i++)
                 for (int j = 0; j < D; j++)
-                    v += gsl_matrix_get(Q, (size_t)i, (size_t)(p + 2)) *
-                         gsl_matrix_get(M, (size_t)i, (size_t)j) *
-                         gsl_matrix_get(Q, (size_t)j, (size_t)(q + 2));
-            gsl_matrix_set(C, (size_t)p, (size_t)q, v);
+                    v += gsl_matrix_get(sh->Q, (size_t)i, (size_t)(p + 2)) *
+                         gsl_matrix_get(sh->M, (size_t)i, (size_t)j) *
+                         gsl_matrix_get(sh->Q, (size_t)j, (size_t)(q + 2));
+            gsl_matrix_set(sh->C, (size_t)p, (size_t)q, v);
         }
-    if (gsl_eigen_nonsymm(C, mu, ew))
+    if (gsl_eigen_nonsymm(sh->C, sh->mu, sh->ew))
         FALL_BACK("the Floquet multipliers could not be computed");
     double worst = 0.0;
     for (int i = 0; i < DR; i++) {
-        gsl_complex e = gsl_vector_complex_get(mu, (size_t)i);
+        gsl_complex e = gsl_vector_complex_get(sh->mu, (size_t)i);
         worst = fmax(worst, hypot(GSL_REAL(e), GSL_IMAG(e)));
     }
     res->floquet_max = worst;
     if (!(worst < 1.0 - 1e-9))
-        FALL_BACK("the period-%d orbit is unstable (Floquet multiplier %.6g)", k, worst);
+        FALL_BACK("the period-%d orbit is unstable (Floquet multiplier %.6g)", sh->k, worst);
     /* the run-up's orbit, not a coexisting one: the transient state must lie
      * where the orbit's linearisation holds, i.e. one period of the transient
      * (F_first) moved its deviation from the orbit as the monodromy predicts;
      * the orbit being stable, the run-up then converges to it */
-    {
-        double e0[D], pred = 0.0, size = 0.0;
-        for (int i = 0; i < D; i++)
-            e0[i] = (hist[0][i] - z[i]) / sc[i];
-        for (int i = 0; i < D; i++) {
-            double me = 0.0;
-            for (int j = 0; j < D; j++)
-                me += gsl_matrix_get(Mlin, (size_t)i, (size_t)j) * e0[j];
-            pred = fmax(pred, fabs((F_first[i] - z[i]) / sc[i] - me));
-            size = fmax(size, fabs(e0[i]));
-        }
-        res->linear_mismatch = size > 0.0 ? pred / size : 0.0;
-        if (!(pred <= 0.2 * size))
-            FALL_BACK("the transient is outside the orbit's linear range (mismatch %.3g): it "
-                      "may be heading for another orbit",
-                      pred / size);
+    double e0[D], pred = 0.0, size = 0.0;
+    for (int i = 0; i < D; i++)
+        e0[i] = (sh->hist0[i] - sh->z[i]) / sc[i];
+    for (int i = 0; i < D; i++) {
+        double me = 0.0;
+        for (int j = 0; j < D; j++)
+            me += gsl_matrix_get(sh->Mlin, (size_t)i, (size_t)j) * e0[j];
+        pred = fmax(pred, fabs((sh->F_first[i] - sh->z[i]) / sc[i] - me));
+        size = fmax(size, fabs(e0[i]));
     }
+    res->linear_mismatch = size > 0.0 ? pred / size : 0.0;
+    if (!(pred <= 0.2 * size))
+        FALL_BACK("the transient is outside the orbit's linear range (mismatch %.3g): it "
+                  "may be heading for another orbit",
+                  pred / size);
     /* two check periods pass the transient's steady test */
-    double a[D], b[D];
-    if (flow(c, k, z, a) || scaled_dist(sc, a, z) >= c->tol)
-        FALL_BACK("the first check period failed");
-    shoot_ctx c2 = *c;
-    c2.t0 += k * c->P;
-    if (flow(&c2, k, a, b) || scaled_dist(sc, b, a) >= c->tol)
-        FALL_BACK("the second check period failed");
-    memcpy(x, b, sizeof b);
-    accepted = true;
-out:
-    gsl_matrix_free(A);
-    gsl_matrix_free(Q);
-    gsl_matrix_free(R);
-    gsl_matrix_free(C);
-    gsl_vector_free(tau);
-    gsl_matrix_free(Mlin);
-    gsl_matrix_free(J);
-    gsl_matrix_free(M);
-    gsl_matrix_free(V);
-    gsl_vector_free(S);
-    gsl_vector_free(work);
-    gsl_eigen_nonsymm_free(ew);
-    gsl_vector_complex_free(mu);
-    return accepted;
+    return ask(sh, SH_CHECK1, sh->k, c->t0, sh->z);
 }
+
+/* After the flow asked for: the shooting's next flow, or its end (on
+ * SHOOT_ACCEPTED sh->out holds a point of the orbit at t0 + 2 k P, after
+ * the check periods). */
+static shoot_next shoot_resume(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_result *res)
+{
+    switch (sh->stage) {
+    case SH_MAP:
+        return newton_map_done(c, sh, res);
+    case SH_ONCE:
+        return once_done(c, sh, res);
+    case SH_CHECK1:
+        if (sh->fst || scaled_dist(sh->sc, sh->out, sh->z) >= c->tol)
+            FALL_BACK("the first check period failed");
+        memcpy(sh->a, sh->out, sizeof sh->a);
+        return ask(sh, SH_CHECK2, sh->k, c->t0 + sh->k * c->P, sh->a);
+    case SH_CHECK2:
+        if (sh->fst || scaled_dist(sh->sc, sh->out, sh->a) >= c->tol)
+            FALL_BACK("the second check period failed");
+        return SHOOT_ACCEPTED;
+    }
+    return SHOOT_FELL_BACK;
+}
+
+#undef FALL_BACK
 
 /* The transient's period j->n: the advance over [t, n P]. */
 static void begin_period(sim_job *j)
@@ -698,17 +801,46 @@ int sim_job_shot_starts(const sim_job *j, int *k, double (*x)[SPURDYN_STATE_DIM]
     return SIM_SHOT_STARTS;
 }
 
-spurdyn_status sim_job_shoot(sim_job *j)
+/* The shooting's flow from sh->x in the job's own lane: its first period. */
+static void begin_shot_period(sim_job *j)
+{
+    const sim_shot *sh = j->shot;
+    for (size_t i = SPURDYN_STATE_DIM; i < j->run.dim; i++)
+        j->y[i] = 0.0;
+    j->a_t0 = sh->ft0 + sh->done * j->P;
+    j->a_t1 = sh->ft0 + (sh->done + 1) * j->P;
+    j->a_steps = (long)j->s->steps_per_mesh * j->pm;
+    j->observing = false;
+}
+
+/* Serves the shooting's flows (r: what it asks next) until it asks for one
+ * the job's lane is to integrate (phase SIM_SHOOT) or it ends: the window
+ * on its orbit, or the transient's next period. */
+static spurdyn_status shoot_serve(sim_job *j, shoot_next r)
 {
     spurdyn_sim_result *res = j->res;
-    double *y = j->y;
-    j->next_shot *= 4;
-    shoot_ctx sc = shoot_ctx_of(j);
-    double x[SPURDYN_STATE_DIM];
-    res->shooting_attempts++;
-    if (shoot(&sc, j->hist, j->nhist, x, &j->k_steady, res)) {
+    sim_shot *sh = j->shot;
+    const shoot_ctx c = shoot_ctx_of(j);
+    while (r == SHOOT_FLOW) {
+        if (!memo_flow(&c, sh->ft0, sh->fk, sh->x, sh->out, &sh->fst)) {
+            if (j->lane_flows) {
+                j->phase = SIM_SHOOT;
+                sh->done = 0;
+                memcpy(j->y, sh->x, sizeof sh->x);
+                begin_shot_period(j);
+                return SPURDYN_OK;
+            }
+            sh->fst = flow(&c, sh->ft0, sh->fk, sh->x, sh->out);
+        }
+        r = shoot_resume(&c, sh, res);
+    }
+    j->k_steady = sh->k;
+    if (r == SHOOT_ACCEPTED)
+        memcpy(j->y, sh->out, sizeof sh->out);
+    shot_free(sh);
+    j->shot = NULL;
+    if (r == SHOOT_ACCEPTED) {
         res->shooting = SPURDYN_SHOOTING_ACCEPTED;
-        memcpy(y, x, sizeof x);
         j->extra = 2 * j->k_steady; /* the check periods */
         j->t += j->extra * j->P;
         res->converged = true;
@@ -717,6 +849,42 @@ spurdyn_status sim_job_shoot(sim_job *j)
     res->shooting = SPURDYN_SHOOTING_FELL_BACK;
     j->k_steady = 1;
     return next_period(j);
+}
+
+spurdyn_status sim_job_shoot(sim_job *j)
+{
+    j->next_shot *= 4;
+    j->res->shooting_attempts++;
+    if (!(j->shot = calloc(1, sizeof *j->shot))) {
+        snprintf(j->res->shooting_reason, sizeof j->res->shooting_reason, "out of memory");
+        j->res->shooting = SPURDYN_SHOOTING_FELL_BACK;
+        return next_period(j);
+    }
+    memcpy(j->shot->y_saved, j->y, sizeof j->shot->y_saved);
+    const shoot_ctx c = shoot_ctx_of(j);
+    return shoot_serve(j, shoot_start(&c, j->hist, j->nhist, j->shot, j->res));
+}
+
+/* A period of the shooting's flow in the lane is integrated (st: the
+ * integrator's status): the next, or the flow's end state to the shooting
+ * (the job's state back to the transient's). */
+static spurdyn_status shot_period_done(sim_job *j, spurdyn_status st)
+{
+    sim_shot *sh = j->shot;
+    if (!st && ++sh->done < sh->fk) {
+        begin_shot_period(j);
+        return SPURDYN_OK;
+    }
+    for (int i = 0; !st && i < SPURDYN_STATE_DIM; i++)
+        if (!isfinite(j->y[i]))
+            st = SPURDYN_ERR_NUMERIC;
+    if (!st)
+        memcpy(sh->out, j->y, sizeof sh->out);
+    sh->fst = st;
+    memcpy(j->y, sh->y_saved, sizeof sh->y_saved);
+    j->phase = SIM_TRANSIENT;
+    const shoot_ctx c = shoot_ctx_of(j);
+    return shoot_serve(j, shoot_resume(&c, sh, j->res));
 }
 
 /* The window is integrated: the measures. */
@@ -816,6 +984,8 @@ spurdyn_status sim_job_advanced_begin(sim_job *j, spurdyn_status st, bool *shot_
     *shot_due = false;
     if (j->phase == SIM_FLOW)
         return flow_period_done(j, st);
+    if (j->phase == SIM_SHOOT)
+        return shot_period_done(j, st);
     if ((st = checked(st, &j->run, j->a_t0, j->a_t1, j->y, j->n, j->res)))
         return st;
     if (j->phase == SIM_TRANSIENT)
@@ -834,8 +1004,10 @@ spurdyn_status sim_job_advanced(sim_job *j, spurdyn_status st)
 void sim_job_free(sim_job *j)
 {
     spurdyn_integrator_destroy(j->it);
+    shot_free(j->shot);
     free(j->cache); /* a flow job's run reads its parent's cache: cache is NULL */
     j->it = NULL;
+    j->shot = NULL;
     j->cache = NULL;
 }
 

@@ -377,6 +377,46 @@ bool spurdyn_integrator_accept(spurdyn_integrator *it, const double *g0, const d
     return true;
 }
 
+/* Whether prepare() at grid step j > i would keep next_bp and find the step
+ * plain: next_bp lies beyond ta + eps and not before tb - eps. Both hold
+ * for every j from i + 1 up to some last one (ta and tb grow with j). */
+static bool plain_ahead(const spurdyn_integrator *it, long j)
+{
+    const double ta = it->t0 + (double)j * it->h, tb = it->t0 + (double)(j + 1) * it->h;
+    return it->next_bp > ta + it->eps && !(it->next_bp < tb - it->eps);
+}
+
+long spurdyn_integrator_plain_run(const spurdyn_integrator *it, long max, double *t0, double *h,
+                                  long *i)
+{
+    *t0 = it->t0;
+    *h = it->h;
+    *i = it->i;
+    /* the last step of the run: at most i + max - 1, before the advance's last */
+    long last = it->nsteps - 2 < it->i + max - 1 ? it->nsteps - 2 : it->i + max - 1;
+    if (last <= it->i)
+        return 1;
+    /* the breakpoint's step, then the exact tests around it */
+    const double x = (it->next_bp - it->t0) / it->h;
+    long j = x < (double)last ? (long)floor(x) : last;
+    j = j < it->i ? it->i : j;
+    while (j > it->i && !plain_ahead(it, j))
+        j--;
+    while (j < last && plain_ahead(it, j + 1))
+        j++;
+    return j - it->i + 1;
+}
+
+void spurdyn_integrator_accept_run(spurdyn_integrator *it, long c, const double *g1, int nevents)
+{
+    for (int k = 0; k < nevents; k++)
+        it->g1[k] = g1[k];
+    it->g_cached = true;
+    it->stats.rhs_evaluations += 4 * c;
+    it->stats.steps += c;
+    it->i += c;
+}
+
 spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_ode_system *sys,
                                           double t0, double t1, long nsteps, double *y,
                                           spurdyn_step_observer observer, void *observer_ctx)
