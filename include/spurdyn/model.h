@@ -177,6 +177,14 @@ size_t spurdyn_model_cache_size(int steps_per_mesh);
  * attaches it to the run: stiffness and relief are then read from the grid
  * wherever a stage falls on it, with identical values. */
 void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double *buf);
+/* The grid's (2N + 1) x (cos, sin) of the mesh frequency, as a run's trig. */
+void spurdyn_model_grid_trig(int steps_per_mesh, double *out);
+/* spurdyn_model_run_cache for a buffer that holds the rows of the same
+ * model at the same steps_per_mesh already (filled for another run of it):
+ * only the run's harmonic cos and sin are made, copied from trig when it
+ * is given ((2N + 1) x (cos, sin), as a run's trig). */
+void spurdyn_model_run_cache_reuse(spurdyn_model_run *run, int steps_per_mesh, double *buf,
+                                   const double *trig);
 
 /* Sets the run's segment to the one that ends at t (its left limit), so that
  * jumps at t itself are accounted for by the first step from t. */

@@ -599,6 +599,32 @@ size_t spurdyn_model_cache_size(int steps_per_mesh)
     return (size_t)(2 * steps_per_mesh + 1) * (CACHE_STRIDE * MAX_PAIRS + 2);
 }
 
+/* The harmonics' cos and sin on the grid (copied from trig when given). */
+static void cache_trig(spurdyn_model_run *run, double *buf, const double *trig)
+{
+    const spurdyn_model *m = run->model;
+    const int n = run->cache_n;
+    run->trig = NULL;
+    if (!(run->aux & SPURDYN_AUX_HARMONICS) ||
+        !(fabs(run->omega * m->T_m - 2.0 * M_PI) < 1e-12 * 2.0 * M_PI))
+        return;
+    double *tr = buf + (size_t)(n + 1) * CACHE_STRIDE * MAX_PAIRS;
+    if (trig)
+        memcpy(tr, trig, sizeof(double) * 2 * (size_t)(n + 1));
+    else
+        spurdyn_model_grid_trig(n / 2, tr);
+    run->trig = tr;
+}
+
+void spurdyn_model_grid_trig(int steps_per_mesh, double *out)
+{
+    const int n = 2 * steps_per_mesh;
+    for (int i = 0; i <= n; i++) {
+        out[2 * i] = cos(2.0 * M_PI * i / n);
+        out[2 * i + 1] = sin(2.0 * M_PI * i / n);
+    }
+}
+
 void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double *buf)
 {
     const spurdyn_model *m = run->model;
@@ -617,16 +643,15 @@ void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double 
     run->cache_n = n;
     run->cache = buf;
     /* the harmonic quadratures' cos and sin repeat every mesh period too */
-    run->trig = NULL;
-    if ((run->aux & SPURDYN_AUX_HARMONICS) &&
-        fabs(run->omega * m->T_m - 2.0 * M_PI) < 1e-12 * 2.0 * M_PI) {
-        double *tr = buf + (size_t)(n + 1) * CACHE_STRIDE * MAX_PAIRS;
-        for (int i = 0; i <= n; i++) {
-            tr[2 * i] = cos(2.0 * M_PI * i / n);
-            tr[2 * i + 1] = sin(2.0 * M_PI * i / n);
-        }
-        run->trig = tr;
-    }
+    cache_trig(run, buf, NULL);
+}
+
+void spurdyn_model_run_cache_reuse(spurdyn_model_run *run, int steps_per_mesh, double *buf,
+                                   const double *trig)
+{
+    run->cache_n = 2 * steps_per_mesh;
+    run->cache = buf;
+    cache_trig(run, buf, trig);
 }
 
 void spurdyn_model_run_start(spurdyn_model_run *run, double t)

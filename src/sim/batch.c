@@ -15,8 +15,7 @@ struct spurdyn_batch {
     int lanes;
     lane_pack *p;
     double *cache; /* (n + 1) rows of LANE_ROW */
-    double *trig;  /* (n + 1) x 2, copied from the first window run */
-    bool trig_ready;
+    double *trig;  /* (n + 1) x 2: spurdyn_model_grid_trig */
     sim_job job[LANES_MAX];
     bool busy[LANES_MAX], vec[LANES_MAX], plain[LANES_MAX];
     size_t design[LANES_MAX];
@@ -86,6 +85,7 @@ spurdyn_status spurdyn_batch_create(const spurdyn_sim_settings *s, int lanes, sp
         b->p->n = 2 * s->steps_per_mesh;
         b->p->nharm = s->nharmonics;
         b->p->cache = b->cache;
+        spurdyn_model_grid_trig(s->steps_per_mesh, b->trig);
         b->p->trig = b->trig;
     }
     *out = b;
@@ -225,12 +225,8 @@ static spurdyn_status begin_advance(spurdyn_batch *b, int l)
     b->left[l] = j->a_steps;
     b->vec[l] = spurdyn_model_run_fast(&j->run);
     b->key_lo[l] = NAN; /* the pack's segment data are stale */
-    if (j->phase == SIM_WINDOW && j->run.trig && !b->trig_ready) {
-        memcpy(b->trig, j->run.trig, sizeof(double) * 2 * (size_t)(b->p->n + 1));
-        b->trig_ready = true;
-    }
-    if (j->phase == SIM_WINDOW && !b->trig_ready)
-        b->vec[l] = false;
+    if (j->phase == SIM_WINDOW && !j->run.trig)
+        b->vec[l] = false; /* harmonics off the mesh frequency's grid */
     to_lane(b, l);
     return SPURDYN_OK;
 }
@@ -275,6 +271,7 @@ static bool start_lane(spurdyn_batch *b, int l, const spurdyn_model *m, size_t i
         j->flows = run_flows;
         j->flows_ctx = b;
         j->lane_flows = true;
+        j->trig = b->trig;
         j->id = ++b->ids;
     }
     occupy_lane(b, l, i, j->id, st, status); /* a failure as spurdyn_simulate's */

@@ -95,6 +95,7 @@ typedef struct sim_job {
      * SIM_SHOOT) instead of inside sim_job_shoot */
     sim_shot *shot;
     bool lane_flows;
+    const double *trig; /* the window's harmonic cos and sin to copy (NULL: computed) */
     /* phase SIM_FLOW: one flow of a sim_flows */
     const sim_flows *flow;
     int flow_index, flow_done;

@@ -700,8 +700,8 @@ static spurdyn_status begin_window(sim_job *j)
     unsigned aux = SPURDYN_AUX_RMS | SPURDYN_AUX_HARMONICS | (s->energy ? SPURDYN_AUX_ENERGY : 0);
     spurdyn_model_run_init(&j->run, j->m, aux, 2.0 * M_PI / j->info.mesh_period, s->nharmonics,
                            harm);
-    if (j->cache)
-        spurdyn_model_run_cache(&j->run, s->steps_per_mesh, j->cache);
+    if (j->cache) /* it holds the model's rows from the transient */
+        spurdyn_model_run_cache_reuse(&j->run, s->steps_per_mesh, j->cache, j->trig);
     spurdyn_model_system(&j->run, &j->sys);
     spurdyn_status st = spurdyn_integrator_create(&s->solver, j->run.dim, &j->it);
     if (st)
