@@ -5,6 +5,7 @@
  * Built with -ffp-contract=off: no fused multiply-adds, so each operation
  * rounds as the scalar one does. */
 #include <math.h>
+#include <stdbool.h>
 
 #include "lanes.h"
 
@@ -75,13 +76,26 @@ static inline vd delta_of(const consts *c, const vd *y, int a, int b, int d, int
     return c->rb1 * y[a] - c->rb2 * y[b] + y[d] - y[e];
 }
 
+static inline bool any_lane(vm m)
+{
+    bool any = false;
+    for (int l = 0; l < LANES; l++)
+        any |= m[l] != 0;
+    return any;
+}
+
 /* The mesh force at y from the cache row: rhs_fast's loop over the pairs
  * (a pair's force counts where g > 0 and it is positive) and the back-flank
- * term. *contact: pairs in drive contact, -1 on the back side. */
+ * term. *contact (when contact is not NULL): pairs in drive contact, -1 on
+ * the back side. The back-flank term is left out where no lane's DTE is
+ * below -B: it would add +0.0 to a force that is never -0.0. */
 static inline vd mesh_force(const consts *c, int jmax, const double *row, const vd *y, vd *contact)
 {
     const vd delta = delta_of(c, y, 1, 2, 5, 4);
     const vd delta_dot = delta_of(c, y, 7, 8, 11, 10);
+    const vd B = c->backlash;
+    const vm below = delta < -B;
+    const bool back_side = any_lane(below);
     vd F = splat(0.0), ksum = splat(0.0), n = splat(0.0);
     for (int j = 0; j < jmax; j++) {
         const double *r = row + j * LANE_FIELDS * LANES_MAX;
@@ -90,26 +104,32 @@ static inline vd mesh_force(const consts *c, int jmax, const double *row, const 
         const vd edot = (rw0 * V(r + 2 * LANES_MAX) + rw1 * V(r + 4 * LANES_MAX)) * c->roll_speed;
         const vd g = delta - e;
         const vm in = splat(j) < c->pairs;
-        ksum += sel(in, k, splat(0.0));
+        if (back_side)
+            ksum += sel(in, k, splat(0.0));
         const vd Fj = k * (g + c->c_over_k * (delta_dot - edot));
         const vm take = in & (g > 0.0) & (Fj > 0.0);
         F += sel(take, Fj, splat(0.0));
-        n += sel(take, splat(1.0), splat(0.0));
+        if (contact)
+            n += sel(take, splat(1.0), splat(0.0));
     }
-    const vd B = c->backlash;
-    const vd Fb = ksum * (delta + B) + c->c_mesh * delta_dot;
-    const vm back = (delta < -B) & (Fb < 0.0);
-    F += sel(back, Fb, splat(0.0));
-    *contact = sel(back, splat(-1.0), n);
+    vm back = {0};
+    if (back_side) {
+        const vd Fb = ksum * (delta + B) + c->c_mesh * delta_dot;
+        back = below & (Fb < 0.0);
+        F += sel(back, Fb, splat(0.0));
+    }
+    if (contact)
+        *contact = sel(back, splat(-1.0), n);
     return F;
 }
 
 /* dydt at stage times t from y: motion() and rhs_fast's quadratures. */
 static inline void rhs(const lane_pack *p, const consts *c, vd t, const vd *y, vd *dy, vd *off)
 {
-    vd contact;
+    vd contact = splat(0.0);
     const int row = grid_row(p, c, t, off);
-    const vd F = mesh_force(c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
+    const vd F =
+        mesh_force(c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, p->window ? &contact : NULL);
     const vd tw1 = c->kt0 * (y[0] - y[1]) + c->ct0 * (y[6] - y[7]);
     const vd tw2 = c->kt1 * (y[2] - y[3]) + c->ct1 * (y[8] - y[9]);
     for (int i = 0; i < 6; i++)
@@ -215,11 +235,7 @@ static int run(lane_pack *p, int steps)
         vm stop = off != 0.0;
         for (int q = 0; q < ng; q++)
             stop |= (g0[q] > 0.0) != (g1[q] > 0.0);
-        stop &= active;
-        bool any = false;
-        for (int l = 0; l < LANES; l++)
-            any |= stop[l] != 0;
-        if (any)
+        if (any_lane(stop & active))
             break;
         for (int i = 0; i < n; i++)
             y[i] = trial[i];
