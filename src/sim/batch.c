@@ -312,11 +312,27 @@ static void events_to_pack(spurdyn_batch *b, int l, const double *in)
         b->p->g0[q][l] = q < np ? in[q] : (q == LANE_PAIRS ? in[np] : 1.0);
 }
 
-/* Lane l after the kernel committed c plain steps of a run: its integrator
- * completes them and prepares the pending one (the same segment). */
+static spurdyn_model_output output_of(const lane_outputs *o, int l)
+{
+    return (spurdyn_model_output){.accel = {o->accel1[l], o->accel2[l]},
+                                  .dte = o->dte[l],
+                                  .dte_rate = o->dte_rate[l],
+                                  .force = o->force[l],
+                                  .contact = (int)o->contact[l]};
+}
+
+/* Lane l after the kernel committed c plain steps of a run: the window's
+ * observer takes their outputs, the integrator completes them and prepares
+ * the pending one (the same segment). */
 static void commit_run(spurdyn_batch *b, int l, int c)
 {
     sim_job *j = &b->job[l];
+    const lane_pack *p = b->p;
+    if (p->observe[l] != 0.0)
+        for (int s = 0; s < c; s++) {
+            const spurdyn_model_output o = output_of(&p->run_out[s], l);
+            sim_job_observe_output(&j->obs, p->run_tb[s][l], &o);
+        }
     double g[LANE_PAIRS + 1], ta, tb;
     events_from_pack(b, l, b->p->g0[0], g);
     spurdyn_integrator_accept_run(j->it, c, g, j->sys.nevents);
@@ -327,8 +343,7 @@ static void commit_run(spurdyn_batch *b, int l, int c)
 }
 
 /* One grid step of every busy lane, or a run of them where every busy
- * lane has plain steps ahead (no lane in its window: the observer needs
- * each step). */
+ * lane has plain steps ahead. */
 static void lockstep(spurdyn_batch *b, spurdyn_status *status)
 {
     lane_pack *p = b->p;
@@ -339,6 +354,7 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
         b->plain[l] = false;
         p->commit[l] = 0.0;
         p->active[l] = 0.0;
+        p->observe[l] = 0.0;
         if (!b->busy[l])
             continue;
         sim_job *j = &b->job[l];
@@ -359,6 +375,11 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
             if (g0)
                 events_to_pack(b, l, g0);
             need_g0 = need_g0 || !g0;
+            if (j->phase == SIM_WINDOW) {
+                p->observe[l] = 1.0;
+                p->obs_hi[l] = j->run.seg_hi;
+                p->obs_tol[l] = 1e-9 * j->info.mesh_period;
+            }
         } else {
             all_plain = false;
         }
@@ -369,7 +390,7 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
     p->window = window;
     if (lead >= 0) {
         long steps = 1;
-        if (all_plain && !window) {
+        if (all_plain) {
             steps = 1L << 20;
             for (int l = 0; l < L; l++) {
                 if (!b->busy[l])
@@ -431,11 +452,7 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
                 outputs = true;
             }
             if (p->out_offgrid[l] == 0.0) {
-                const spurdyn_model_output o = {.accel = {p->accel1[l], p->accel2[l]},
-                                                .dte = p->dte[l],
-                                                .dte_rate = p->dte_rate[l],
-                                                .force = p->force[l],
-                                                .contact = (int)p->contact[l]};
+                const spurdyn_model_output o = output_of(&p->out, l);
                 sim_job_observe_output(&j->obs, tb, &o);
                 continue;
             }

@@ -21,9 +21,15 @@ enum {
     LANE_FIELDS = 5, /* k, relief E value and slope, relief A value and slope */
     LANE_ROW = LANE_PAIRS * LANE_FIELDS * LANES_MAX, /* doubles per grid row */
     LANE_DIM = SPURDYN_STATE_DIM + 3 + 2 * SPURDYN_MAX_HARMONICS,
+    LANE_RUN_OBSERVED = 64, /* steps a run commits at most while lanes observe */
 };
 
 typedef double lane_vec[LANES_MAX];
+
+/* The window observer's outputs at (tb, y) (spurdyn_model_output_at). */
+typedef struct lane_outputs {
+    lane_vec dte, dte_rate, force, contact, accel1, accel2;
+} lane_outputs;
 
 typedef struct lane_pack {
     int n;               /* grid rows - 1 (2 steps_per_mesh) */
@@ -57,8 +63,16 @@ typedef struct lane_pack {
     double g0[LANE_PAIRS + 1][LANES_MAX], g1[LANE_PAIRS + 1][LANES_MAX];
     lane_vec offgrid; /* nonzero: a stage left the grid or the lead's row */
     lane_vec commit;  /* set by the driver: y = trial for these lanes */
-    /* outputs at (tb, y) for the window's observer (spurdyn_model_output_at) */
-    lane_vec dte, dte_rate, force, contact, accel1, accel2, out_offgrid;
+    /* outputs at (tb, y) for the window's observer; out_offgrid: not from the grid */
+    lane_outputs out;
+    lane_vec out_offgrid;
+    /* a run with observing lanes (1.0): a step whose outputs are off the
+     * grid or whose end lies within obs_tol of the segment's end obs_hi
+     * (the driver observes it) is not committed; each committed step s
+     * leaves its end run_tb[s] and outputs run_out[s] */
+    lane_vec observe, obs_hi, obs_tol;
+    lane_vec run_tb[LANE_RUN_OBSERVED];
+    lane_outputs run_out[LANE_RUN_OBSERVED];
 } lane_pack;
 
 typedef struct lane_kernel {

@@ -181,6 +181,23 @@ static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y
     g[LANE_PAIRS] = delta + c->backlash;
 }
 
+/* spurdyn_model_output_at inside the step's segment: mesh_force_impl on the
+ * grid gives rhs_fast's force (the absent eccentricity and pulse add +0.0).
+ * *off flags lanes whose row is not the grid's. */
+static inline void outputs_at(const lane_pack *p, const consts *c, vd t, const vd *y,
+                              lane_outputs *o, vd *off)
+{
+    vd contact;
+    const int row = grid_row(p, c, t, off);
+    const vd F = mesh_force(c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
+    W(o->force) = F;
+    W(o->contact) = contact;
+    W(o->dte) = delta_of(c, y, 1, 2, 5, 4);
+    W(o->dte_rate) = delta_of(c, y, 7, 8, 11, 10);
+    W(o->accel1) = (F - c->cb0 * y[10] - c->kb0 * y[4]) / V(p->mass0);
+    W(o->accel2) = (-F - c->cb1 * y[11] - c->kb1 * y[5]) / V(p->mass1);
+}
+
 /* One RK4 step over [ta, tb] from y into out (rk4_impl: the stages at ta,
  * ta + h/2 (twice) and ta + h with h = tb - ta). */
 static inline void rk4(const lane_pack *p, const consts *c, vd ta, vd tb, const vd *y, vd *out,
@@ -222,7 +239,10 @@ static int run(lane_pack *p, int steps)
         for (int q = 0; q < ng; q++)
             g0[q] = sel(fresh, g1[q], g0[q]);
     }
-    const vm active = V(p->active) != 0.0;
+    const vm active = V(p->active) != 0.0, observe = V(p->observe) != 0.0;
+    const bool observing = any_lane(observe);
+    if (observing && steps > LANE_RUN_OBSERVED + 1)
+        steps = LANE_RUN_OBSERVED + 1;
     int s = 0;
     vd off;
     for (;; s++) {
@@ -237,6 +257,14 @@ static int run(lane_pack *p, int steps)
             stop |= (g0[q] > 0.0) != (g1[q] > 0.0);
         if (any_lane(stop & active))
             break;
+        if (observing) { /* the step's outputs, or the driver observes it */
+            vd oo = splat(0.0);
+            outputs_at(p, &c, tb, trial, &p->run_out[s], &oo);
+            const vm seg_end = ~(vfabs(V(p->obs_hi) - tb) >= V(p->obs_tol));
+            if (any_lane(((oo != 0.0) | seg_end) & observe))
+                break;
+            W(p->run_tb[s]) = tb;
+        }
         for (int i = 0; i < n; i++)
             y[i] = trial[i];
         for (int q = 0; q < ng; q++)
@@ -266,24 +294,15 @@ static void commit(lane_pack *p)
         W(p->y[i]) = sel(m, V(p->trial[i]), V(p->y[i]));
 }
 
-/* spurdyn_model_output_at inside the step's segment: mesh_force_impl on the
- * grid gives rhs_fast's force (the absent eccentricity and pulse add +0.0). */
 static void output(lane_pack *p)
 {
     consts c;
     load_consts(p, &c);
-    vd y[SPURDYN_STATE_DIM], off = splat(0.0), contact;
+    vd y[SPURDYN_STATE_DIM], off = splat(0.0);
     for (int i = 0; i < SPURDYN_STATE_DIM; i++)
         y[i] = V(p->y[i]);
-    const int row = grid_row(p, &c, V(p->tb), &off);
+    outputs_at(p, &c, V(p->tb), y, &p->out, &off);
     W(p->out_offgrid) = off;
-    const vd F = mesh_force(&c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
-    W(p->force) = F;
-    W(p->contact) = contact;
-    W(p->dte) = delta_of(&c, y, 1, 2, 5, 4);
-    W(p->dte_rate) = delta_of(&c, y, 7, 8, 11, 10);
-    W(p->accel1) = (F - c.cb0 * y[10] - c.kb0 * y[4]) / V(p->mass0);
-    W(p->accel2) = (-F - c.cb1 * y[11] - c.kb1 * y[5]) / V(p->mass1);
 }
 
 #define STR2(x) #x
