@@ -5,7 +5,7 @@
  * one-period window and shooting. The designs are a tolerance-like family:
  * tip relief 0 .. 18.9 um in 0.3 um steps, healthy (no profile errors:
  * every design's steady period is one mesh period).
- * Each line is the best of 3 runs in one process (ratios, not absolute
+ * Each line is the best of REPS runs in one process (ratios, not absolute
  * times, are the point on a shared machine); every batch result is
  * checked equal to the scalar one. Prints a table. */
 #include <math.h>
@@ -18,19 +18,22 @@
 #include "spurdyn/simulate.h"
 #include "timing.h"
 
-enum { N = 64 };
+enum { N = 64, GROUP = 16, REPS = 5 };
 
 typedef struct family {
     design d[N];
     const spurdyn_model *m[N];
 } family;
 
-/* Designs per second with `lanes` on `threads`; the results into out. */
+/* Designs per second with `lanes` on `threads`; the results into out. The
+ * designs go in groups of GROUP to the threads' engines as the study
+ * runners deal them (spurdyn_points_run_grouped): dynamically, so that a
+ * thread with the slower designs does not hold the other up. */
 static double rate(const family *f, const spurdyn_sim_settings *s, int lanes, int threads,
                    spurdyn_sim_result *out, const char **kernel)
 {
     double best = INFINITY;
-    for (int rep = 0; rep < 3; rep++) {
+    for (int rep = 0; rep < REPS; rep++) {
         double t0 = bench_now();
         int failed = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : failed)
@@ -40,10 +43,10 @@ static double rate(const family *f, const spurdyn_sim_settings *s, int lanes, in
                 failed++;
             } else {
                 *kernel = spurdyn_batch_kernel(b);
-                /* each thread takes a contiguous share of the designs */
-                int nt = omp_get_num_threads(), id = omp_get_thread_num();
-                int lo = N * id / nt, hi = N * (id + 1) / nt;
-                spurdyn_batch_simulate(b, (size_t)(hi - lo), f->m + lo, out + lo, NULL, NULL);
+#pragma omp for schedule(dynamic)
+                for (int g = 0; g < N / GROUP; g++)
+                    spurdyn_batch_simulate(b, GROUP, f->m + g * GROUP, out + g * GROUP, NULL,
+                                           NULL);
                 spurdyn_batch_destroy(b);
             }
         }
@@ -71,8 +74,8 @@ int main(void)
                     {"one-period window", true, false},
                     {"shooting + one-period window", true, true}};
     printf("spurdyn batch benchmark: case A, 1500 rpm, 100 N m, %d designs (tip relief 0..%.1f "
-           "um), RK4 256 steps per mesh, best of 3\n",
-           N, 0.3 * (N - 1));
+           "um) in groups of %d, RK4 256 steps per mesh, best of %d\n",
+           N, 0.3 * (N - 1), GROUP, REPS);
     printf("%-40s %-8s %7s %7s %12s %9s %s\n", "settings", "kernel", "lanes", "threads",
            "designs/s", "vs scalar", "results");
     static spurdyn_sim_result ref[N], res[N];
