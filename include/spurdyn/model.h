@@ -177,6 +177,10 @@ size_t spurdyn_model_cache_size(int steps_per_mesh);
  * attaches it to the run: stiffness and relief are then read from the grid
  * wherever a stage falls on it, with identical values. */
 void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double *buf);
+/* Whether the grid caches of a and b (at any one steps_per_mesh) hold the
+ * same rows: the same path, pairs, stiffness curve and relief shape (the
+ * relief amount and profile errors are not in the rows). */
+bool spurdyn_model_same_grid(const spurdyn_model *a, const spurdyn_model *b);
 /* The grid's (2N + 1) x (cos, sin) of the mesh frequency, as a run's trig. */
 void spurdyn_model_grid_trig(int steps_per_mesh, double *out);
 /* spurdyn_model_run_cache for a buffer that holds the rows of the same

@@ -646,6 +646,36 @@ void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double 
     cache_trig(run, buf, NULL);
 }
 
+static bool same_bits(double a, double b)
+{
+    return !memcmp(&a, &b, sizeof a);
+}
+
+static bool same_stiffness(const spurdyn_mesh_view *a, const spurdyn_mesh_view *b)
+{
+    if (a->model != b->model || a->intervals != b->intervals || !same_bits(a->roll_A, b->roll_A) ||
+        !same_bits(a->roll_E, b->roll_E) || !same_bits(a->inv_h, b->inv_h) ||
+        !same_bits(a->roll_B, b->roll_B) || !same_bits(a->roll_D, b->roll_D) ||
+        !same_bits(a->iso_single, b->iso_single) || !same_bits(a->iso_double, b->iso_double) ||
+        !same_bits(a->constant, b->constant) || !same_bits(a->base_pitch, b->base_pitch))
+        return false;
+    if (a->coef == b->coef)
+        return true;
+    return a->coef && b->coef &&
+           !memcmp(a->coef, b->coef, sizeof(double) * 4 * (size_t)a->intervals);
+}
+
+bool spurdyn_model_same_grid(const spurdyn_model *a, const spurdyn_model *b)
+{
+    if (a == b)
+        return true;
+    const spurdyn_relief_view *ra = &a->rview, *rb = &b->rview;
+    return a->np == b->np && same_bits(a->A, b->A) && same_bits(a->E, b->E) &&
+           same_bits(a->pb, b->pb) && same_bits(ra->length, rb->length) &&
+           same_bits(ra->roll_A, rb->roll_A) && same_bits(ra->roll_E, rb->roll_E) &&
+           ra->power == rb->power && same_stiffness(&a->kview, &b->kview);
+}
+
 void spurdyn_model_run_cache_reuse(spurdyn_model_run *run, int steps_per_mesh, double *buf,
                                    const double *trig)
 {

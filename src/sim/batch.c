@@ -28,6 +28,8 @@ struct spurdyn_batch {
     unsigned long ids;    /* designs numbered so far */
     sim_flow_memo memo[LANES_MAX];     /* the due shootings' first flows */
     unsigned long lane_key[LANES_MAX]; /* the design whose data lane l holds (0: none) */
+    /* a model (of this spurdyn_batch_simulate call) whose grid rows lane l holds */
+    const spurdyn_model *lane_rows[LANES_MAX];
 };
 
 static const lane_kernel *pick_kernel(int lanes)
@@ -122,7 +124,8 @@ void spurdyn_batch_stats_get(const spurdyn_batch *b, spurdyn_batch_stats *st)
 }
 
 /* The design's constants and grid cache into lane l, unless the lane holds
- * them already (key: the design's number; flows of one design share it). */
+ * them already (key: the design's number; flows of one design share it);
+ * the rows stay when they are those of the design's grid. */
 static void load_lane(spurdyn_batch *b, int l, unsigned long key)
 {
     if (key && b->lane_key[l] == key)
@@ -130,6 +133,8 @@ static void load_lane(spurdyn_batch *b, int l, unsigned long key)
     b->lane_key[l] = key;
     lane_pack *p = b->p;
     const sim_job *j = &b->job[l];
+    const bool rows_held = b->lane_rows[l] && spurdyn_model_same_grid(b->lane_rows[l], j->m);
+    b->lane_rows[l] = j->m;
     spurdyn_model_lane c;
     spurdyn_model_lane_get(j->m, &c);
     p->rb1[l] = c.rb1;
@@ -164,6 +169,8 @@ static void load_lane(spurdyn_batch *b, int l, unsigned long key)
     p->relief_to_A[l] = c.relief_to_A;
     p->relief_power[l] = c.relief_power;
     p->np[l] = c.pairs;
+    if (rows_held)
+        return;
     /* the scalar cache's k and relief branches (dk/ds is not read) in the
      * slots the scalar cache fills; the kernel masks the others out of every
      * result (they keep an earlier design's finite values, or zeros) */
@@ -626,6 +633,11 @@ spurdyn_status spurdyn_batch_simulate(spurdyn_batch *b, size_t n,
     spurdyn_status *status = status_out;
     if (!status && !(status = malloc(sizeof *status * (n ? n : 1))))
         return SPURDYN_ERR_NOMEM;
+    /* the models of an earlier call may be gone: the lanes' rows are not
+     * matched against them */
+    memset(b->lane_rows, 0, sizeof b->lane_rows);
+    if (b->flows)
+        memset(b->flows->lane_rows, 0, sizeof b->flows->lane_rows);
     designs d = {models, results, records};
     run_lanes(b, n, start_design, &d, status);
     spurdyn_status first = SPURDYN_OK;
