@@ -541,16 +541,27 @@ static shoot_next safeguards(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_resul
      * rotation (its angle and speed span an invariant subspace, multipliers
      * 1): C = Q[:, 2:]^T M Q[:, 2:]; every one must be inside the unit circle */
     gsl_matrix_memcpy(sh->Mlin, sh->M);
-    for (int p = 0; p < DR; p++)
-        for (int q = 0; q < DR; q++) {
-            double v = 0.0;
+    {
+        /* each C_pq sums (Q_ip M_ij) Q_jq over i, then j, in that order;
+         * the sums of one row p run side by side over q */
+        double Q[D][D], M[D][D];
+        for (int i = 0; i < D; i++)
+            for (int j = 0; j < D; j++) {
+                Q[i][j] = gsl_matrix_get(sh->Q, (size_t)i, (size_t)j);
+                M[i][j] = gsl_matrix_get(sh->M, (size_t)i, (size_t)j);
+            }
+        for (int p = 0; p < DR; p++) {
+            double v[DR] = {0};
             for (int i = 0; i < D; i++)
-                for (int j = 0; j < D; j++)
-                    v += gsl_matrix_get(sh->Q, (size_t)i, (size_t)(p + 2)) *
-                         gsl_matrix_get(sh->M, (size_t)i, (size_t)j) *
-                         gsl_matrix_get(sh->Q, (size_t)j, (size_t)(q + 2));
-            gsl_matrix_set(sh->C, (size_t)p, (size_t)q, v);
+                for (int j = 0; j < D; j++) {
+                    const double qm = Q[i][p + 2] * M[i][j];
+                    for (int q = 0; q < DR; q++)
+                        v[q] += qm * Q[j][q + 2];
+                }
+            for (int q = 0; q < DR; q++)
+                gsl_matrix_set(sh->C, (size_t)p, (size_t)q, v[q]);
         }
+    }
     if (gsl_eigen_nonsymm(sh->C, sh->mu, sh->ew))
         FALL_BACK("the Floquet multipliers could not be computed");
     double worst = 0.0;
