@@ -123,11 +123,11 @@ static inline vd mesh_force(const consts *c, int jmax, const double *row, const 
     return F;
 }
 
-/* dydt at stage times t from y: motion() and rhs_fast's quadratures. */
-static inline void rhs(const lane_pack *p, const consts *c, vd t, const vd *y, vd *dy, vd *off)
+/* dydt from y at a stage time on grid row `row` (grid_row): motion() and
+ * rhs_fast's quadratures. */
+static inline void rhs(const lane_pack *p, const consts *c, int row, const vd *y, vd *dy)
 {
     vd contact = splat(0.0);
-    const int row = grid_row(p, c, t, off);
     const vd F =
         mesh_force(c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, p->window ? &contact : NULL);
     const vd tw1 = c->kt0 * (y[0] - y[1]) + c->ct0 * (y[6] - y[7]);
@@ -206,17 +206,17 @@ static inline void rk4(const lane_pack *p, const consts *c, vd ta, vd tb, const 
     const int n = p->dim;
     const vd h = tb - ta;
     vd k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
-    rhs(p, c, ta, y, k1, off);
-    const vd th = ta + 0.5 * h;
+    rhs(p, c, grid_row(p, c, ta, off), y, k1);
+    const int mid = grid_row(p, c, ta + 0.5 * h, off); /* stages 2 and 3 */
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k1[i];
-    rhs(p, c, th, tmp, k2, off);
+    rhs(p, c, mid, tmp, k2);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k2[i];
-    rhs(p, c, th, tmp, k3, off);
+    rhs(p, c, mid, tmp, k3);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + h * k3[i];
-    rhs(p, c, ta + h, tmp, k4, off);
+    rhs(p, c, grid_row(p, c, ta + h, off), tmp, k4);
     const vd h6 = h / 6.0;
     for (int i = 0; i < n; i++)
         out[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
