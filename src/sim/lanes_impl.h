@@ -227,7 +227,9 @@ static int run(lane_pack *p, int steps)
     const int n = p->dim, ng = LANE_PAIRS + 1;
     consts c;
     load_consts(p, &c);
-    vd y[LANE_DIM], trial[LANE_DIM], g0[LANE_PAIRS + 1], g1[LANE_PAIRS + 1];
+    /* the state and trial, events at both ends: swapped, not copied, on commit */
+    vd ybuf[2][LANE_DIM], gbuf[2][LANE_PAIRS + 1];
+    vd *y = ybuf[0], *trial = ybuf[1], *g0 = gbuf[0], *g1 = gbuf[1];
     for (int i = 0; i < n; i++)
         y[i] = V(p->y[i]);
     vd ta = V(p->ta), tb = V(p->tb);
@@ -265,10 +267,12 @@ static int run(lane_pack *p, int steps)
                 break;
             W(p->run_tb[s]) = tb;
         }
-        for (int i = 0; i < n; i++)
-            y[i] = trial[i];
-        for (int q = 0; q < ng; q++)
-            g0[q] = g1[q];
+        vd *t = y;
+        y = trial;
+        trial = t;
+        t = g0;
+        g0 = g1;
+        g1 = t;
         ta = tb;
         tb = V(p->t0) + (V(p->istep) + (double)(s + 2)) * V(p->hgrid);
     }
