@@ -156,6 +156,73 @@ static void records(design *d, const spurdyn_sim_settings *s)
 
 /* The callers' groups: Monte Carlo draws and sweep points through the lanes
  * give the one-at-a-time functions' rows and records exactly. */
+/* The shooting's branches with its single flows in the designs' own lanes
+ * (tests/test_shooting.c's cases): accepted period-1 orbits at 1500 and
+ * 22000 rpm and with contact loss; at 45500 rpm the period-1 orbit is
+ * rejected as unstable and a later attempt shoots the period-2 orbit (the
+ * period-1 test of a k = 2 orbit is a flow too). Each lane must equal the
+ * scalar path bit for bit. */
+static void shooting_branches(void)
+{
+    const char *const *const cases[] = {
+        SETS("operation.speed_rpm=1500"),
+        SETS("operation.speed_rpm=22000", "relief.type=tip", "relief.amount_um=4"),
+        SETS("operation.speed_rpm=20000", "operation.torque_Nm=20"),
+        SETS("operation.speed_rpm=45500", "operation.torque_Nm=20",
+             "system.mesh_damping_ratio=0.02"),
+        SETS("operation.speed_rpm=45500", "operation.torque_Nm=20",
+             "system.mesh_damping_ratio=0.02", "relief.type=tip", "relief.amount_um=2"),
+    };
+    enum { NC = sizeof cases / sizeof cases[0] };
+    design d[NC];
+    const spurdyn_model *models[NC];
+    for (int i = 0; i < NC; i++) {
+        if (design_make(&d[i], cases[i])) {
+            ok(false, "shooting branches: design %d built", i);
+            return;
+        }
+        models[i] = d[i].model;
+    }
+    spurdyn_sim_settings s = d[0].c.sim;
+    s.shooting = true;
+    s.one_period_window = true;
+    spurdyn_sim_result ref[NC], res[NC];
+    spurdyn_status ref_st[NC], st[NC];
+    int period2 = 0, unstable = 0;
+    for (int i = 0; i < NC; i++) {
+        ref_st[i] = spurdyn_simulate(models[i], &s, NULL, &ref[i], NULL, NULL);
+        period2 += ref[i].shooting == SPURDYN_SHOOTING_ACCEPTED && ref[i].shooting_period == 2;
+        unstable += strstr(ref[i].shooting_reason, "unstable") != NULL;
+    }
+    ok(period2 > 0 && unstable > 0,
+       "shooting branches: the scalar path shoots %d period-2 orbits and rejects %d unstable "
+       "ones",
+       period2, unstable);
+    const int lanes[] = {8, 4};
+    for (int li = 0; li < 2; li++) {
+        spurdyn_batch *b;
+        spurdyn_status cs = spurdyn_batch_create(&s, lanes[li], &b);
+        if (cs == SPURDYN_ERR_UNSUPPORTED) {
+            ok(true, "shooting branches: %d lanes # SKIP no %d-lane kernel here", lanes[li],
+               lanes[li]);
+            continue;
+        }
+        spurdyn_batch_simulate(b, NC, models, res, NULL, st);
+        spurdyn_batch_stats bs;
+        spurdyn_batch_stats_get(b, &bs);
+        int same = 0;
+        for (int i = 0; i < NC; i++)
+            same += st[i] == ref_st[i] && !memcmp(&res[i], &ref[i], sizeof res[i]);
+        ok(same == NC && bs.shot_periods > 0,
+           "shooting branches in %d lanes: %d of %d designs equal the scalar path bit for bit "
+           "(%ld flow periods in the designs' lanes)",
+           lanes[li], same, NC, bs.shot_periods);
+        spurdyn_batch_destroy(b);
+    }
+    for (int i = 0; i < NC; i++)
+        design_free(&d[i]);
+}
+
 static void groups(const design *d0)
 {
     enum { NDRAW = 12 };
@@ -235,6 +302,7 @@ int main(void)
 
     records(d, &s);
     groups(&d[1]);
+    shooting_branches();
 
     /* engines the batch does not vector: the scalar path whole */
     spurdyn_sim_settings a = d[0].c.sim;

@@ -150,6 +150,8 @@ typedef struct spurdyn_batch_stats {
     long designs, scalar_designs; /* designs run; of them on the scalar path whole */
     long lane_steps;              /* grid steps taken in lanes */
     long vector_steps;            /* of them computed by the lane kernel */
+    long shot_periods; /* periods of the shootings' single flows (Newton's period maps, the
+                          check periods) integrated in the designs' own lanes */
 } spurdyn_batch_stats;
 
 void spurdyn_batch_stats_get(const spurdyn_batch *b, spurdyn_batch_stats *st);

@@ -230,6 +230,7 @@ static spurdyn_status begin_advance(spurdyn_batch *b, int l)
     if (st)
         return st;
     b->left[l] = j->a_steps;
+    b->stats.shot_periods += j->phase == SIM_SHOOT;
     b->vec[l] = spurdyn_model_run_fast(&j->run);
     b->key_lo[l] = NAN; /* the pack's segment data are stale */
     if (j->phase == SIM_WINDOW && !j->run.trig)
