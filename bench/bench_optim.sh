@@ -2,7 +2,10 @@
 # Benchmark (issue 5): a one-variable relief search (healthy) and a
 # three-variable search (x1, C_a, L_a), global + local, healthy, pitted and
 # the worse-of-both compromise, for case A; evaluations per second and the
-# time per evaluation. Prints a table.
+# time per evaluation. Issue 8: form (b) (Ipopt, the largest tolerance
+# under a vibration target, 4 draws), whose finite-difference gradients'
+# points are simulated together, in lanes and on the scalar path, outputs
+# compared. Prints a table.
 set -eu
 spurdyn=${1:?usage: bench_optim.sh path/to/spurdyn}
 t0=$(date +%s.%N)
@@ -12,9 +15,19 @@ t1=$(date +%s.%N)
 OMP_NUM_THREADS=2 "$spurdyn" optimise --quiet --json --set optimise.vary_x1=true \
     --set optimise.vary_length=true --set optimise.length_max_mm=5.6 >/tmp/spurdyn-bench-opt3.json
 t2=$(date +%s.%N)
-python3 - "$t0" "$t1" "$t2" <<'PY'
+form_b=(optimise --quiet --json --set optimise.form=max_tolerance --set optimise.vary_tolerance=true
+    --set optimise.tolerance_max_um=20 --set optimise.amount_min_um=8
+    --set optimise.amount_max_um=20 --set optimise.robust=mean --set optimise.draws=4
+    --set errors.variation=1 --set optimise.target=60 --set optimise.pitted=false
+    --set optimise.local_evaluations=30)
+OMP_NUM_THREADS=2 "$spurdyn" "${form_b[@]}" --set solver.lanes=auto >/tmp/spurdyn-bench-optb1.json
+t3=$(date +%s.%N)
+OMP_NUM_THREADS=2 "$spurdyn" "${form_b[@]}" --set solver.lanes=scalar >/tmp/spurdyn-bench-optb2.json
+t4=$(date +%s.%N)
+same=$(cmp -s /tmp/spurdyn-bench-optb1.json /tmp/spurdyn-bench-optb2.json && echo yes || echo NO)
+python3 - "$t0" "$t1" "$t2" "$t3" "$t4" "$same" <<'PY'
 import json, sys
-t0, t1, t2 = map(float, sys.argv[1:])
+t0, t1, t2, t3, t4 = map(float, sys.argv[1:6])
 a = json.load(open("/tmp/spurdyn-bench-opt1.json"))
 b = json.load(open("/tmp/spurdyn-bench-opt3.json"))
 n1, n3 = a["total_evaluations"], b["total_evaluations"]
@@ -34,4 +47,12 @@ for k in ("baseline", "classic", "healthy", "pitted", "robust"):
     print("  %-9s healthy %8.3f  pitted %8.3f  x1 %7.4f  C_a %7.3f um  L_a %6.3f mm" % (
         k, r["objective"], r["objective_pitted"], r["design"]["gear.x1"],
         r["design"]["relief.amount_um"], r["design"]["relief.length_mm"]))
+c = json.load(open("/tmp/spurdyn-bench-optb1.json"))
+print("%-58s %10.2f s %10s" % ("form (b), Ipopt, 4 draws, lanes (2 threads)", t3 - t2, ""))
+print("%-58s %10.2f s %10s" % ("form (b), scalar path (2 threads)", t4 - t3, ""))
+print("%-58s %12.2f %10s" % ("  speed-up scalar -> lanes", (t4 - t3) / (t3 - t2), ""))
+print("%-58s %12s %10s" % ("  outputs byte-identical", sys.argv[6], "yes"))
+print("  form (b)  tolerance %.4f um with C_a %.3f um, mean RMS %.3f (target 60)" % (
+    c["healthy"]["design"]["errors.profile_um"], c["healthy"]["design"]["relief.amount_um"],
+    c["healthy"]["objective"]))
 PY

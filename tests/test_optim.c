@@ -80,8 +80,15 @@ static void ipopt_analytic(void)
      * multiplier 1 (grad f = -lambda grad g at the point: (-1, -1) = -1 (1, 1)) */
     double lo[2] = {-10, -10}, hi[2] = {10, 10}, x[2] = {0, 0}, f;
     char status[96];
-    spurdyn_status st =
-        spurdyn_ipopt_fd(2, lo, hi, x, qf, qg, NULL, 1e-6, 100, 2, 0.0, &f, status, sizeof status);
+    const spurdyn_fd_problem p = {.n = 2,
+                                  .lo = lo,
+                                  .hi = hi,
+                                  .f = qf,
+                                  .g = qg,
+                                  .fd_step = 1e-6,
+                                  .max_iter = 100,
+                                  .threads = 2};
+    spurdyn_status st = spurdyn_ipopt_fd(&p, x, &f, status, sizeof status);
     ok(st == SPURDYN_OK && fabs(x[0] - 1.5) < 1e-5 && fabs(x[1] - 0.5) < 1e-5 &&
            fabs(f - 0.5) < 1e-8,
        "Ipopt (finite differences) on min (x-2)^2 + (y-1)^2, x + y <= 2: (%.6f, %.6f), f = %.8f "
@@ -108,6 +115,59 @@ static void form_b(void)
        r.design.x[SPURDYN_VAR_TOLERANCE] * 1e6, r.design.x[SPURDYN_VAR_AMOUNT] * 1e6,
        r.eval.objective, r.status);
     spurdyn_optimizer_destroy(o);
+}
+
+/* Many designs at once (the points of a finite-difference gradient):
+ * each evaluation equal to one-at-a-time evaluation on a fresh optimizer,
+ * a design given twice counted once; and form (b) through it gives the
+ * same answer in lanes and on the scalar path. */
+static void many(void)
+{
+    const char *const sets[] = {"optimise.robust=mean", "optimise.draws=4", "errors.variation=1",
+                                "errors.profile_um=5", NULL};
+    spurdyn_case c = study_case(sets);
+    spurdyn_optimizer *a, *b;
+    spurdyn_optimizer_create(&c, &c.optim, &a, NULL);
+    spurdyn_optimizer_create(&c, &c.optim, &b, NULL);
+    enum { M = 6 };
+    spurdyn_design d[M];
+    spurdyn_eval together[M], alone[M];
+    for (int i = 0; i < M; i++) {
+        spurdyn_optimizer_base_design(a, &d[i]);
+        d[i].type = SPURDYN_RELIEF_TIP;
+        d[i].x[SPURDYN_VAR_AMOUNT] = 4e-6 * (i % 5); /* the last is the first again */
+    }
+    spurdyn_optimizer_evaluate_many(a, d, M, false, together);
+    int same = 0;
+    for (int i = 0; i < M; i++) {
+        spurdyn_optimizer_evaluate(b, &d[i], false, &alone[i]);
+        same += !memcmp(&together[i], &alone[i], sizeof alone[i]);
+    }
+    ok(same == M && spurdyn_optimizer_evaluations(a) == M - 1,
+       "%d designs x 4 draws evaluated together: %d equal one-at-a-time evaluations bit for "
+       "bit; %ld simulated designs (one given twice)",
+       M, same, spurdyn_optimizer_evaluations(a));
+    spurdyn_optimizer_destroy(a);
+    spurdyn_optimizer_destroy(b);
+
+    spurdyn_optim_result r[2];
+    for (int l = 0; l < 2; l++) {
+        spurdyn_case f = study_case((const char *const[]){
+            "optimise.form=max_tolerance", "optimise.vary_tolerance=true",
+            "optimise.tolerance_max_um=20", "optimise.amount_min_um=8", "optimise.amount_max_um=20",
+            "optimise.robust=mean", "optimise.draws=4", "errors.variation=1", "optimise.target=60",
+            "optimise.pitted=false", "optimise.local_evaluations=10",
+            l ? "solver.lanes=scalar" : "solver.lanes=auto", NULL});
+        spurdyn_optimizer *o;
+        spurdyn_optimizer_create(&f, &f.optim, &o, NULL);
+        spurdyn_optimizer_run(o, 0, &r[l]);
+        spurdyn_optimizer_destroy(o);
+    }
+    ok(!memcmp(&r[0].design, &r[1].design, sizeof r[0].design) &&
+           !memcmp(&r[0].eval, &r[1].eval, sizeof r[0].eval),
+       "form (b), its gradients' points evaluated together: the same design in lanes and on "
+       "the scalar path (tolerance %.6f um, mean RMS %.6f m/s^2)",
+       r[0].design.x[SPURDYN_VAR_TOLERANCE] * 1e6, r[0].eval.objective);
 }
 
 static void threads(void)
@@ -218,6 +278,7 @@ int main(void)
     ipopt_analytic();
     brute_force_case_b();
     form_b();
+    many();
     threads();
     constraints();
     return done_testing();

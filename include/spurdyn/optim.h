@@ -205,6 +205,14 @@ void spurdyn_optimizer_references(const spurdyn_optimizer *o, spurdyn_design *ba
 /* Evaluates one design, healthy or with the study's defect (pitted). */
 spurdyn_status spurdyn_optimizer_evaluate(spurdyn_optimizer *o, const spurdyn_design *d,
                                           bool pitted, spurdyn_eval *out);
+/* Distinct designs evaluated so far (evaluations the cache did not answer). */
+long spurdyn_optimizer_evaluations(const spurdyn_optimizer *o);
+/* Evaluates designs d[0 .. m-1] (m <= 128) at once: the simulations of
+ * those not evaluated before run together (the draws and operating points
+ * of all of them in the lanes of the threads' batches); out[i] is what
+ * spurdyn_optimizer_evaluate gives for d[i]. */
+spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurdyn_design *d, int m,
+                                               bool pitted, spurdyn_eval *out);
 
 /* Searches: condition 0 healthy, 1 pitted, 2 the worse of the two (robust
  * compromise). Enumerates the relief types and shapes, each with the global
@@ -214,19 +222,33 @@ spurdyn_status spurdyn_optimizer_run(spurdyn_optimizer *o, int condition,
 
 /* A scalar function of a point, for spurdyn_ipopt_fd. */
 typedef double (*spurdyn_scalar_fn)(const double *x, void *ctx);
+/* The same at m points x + k n (k < m) at once, into out[k]. */
+typedef void (*spurdyn_points_fn)(const double *x, int n, int m, double *out, void *ctx);
 
-/* Minimises f(x) over lo <= x <= hi subject to g(x) <= 0 (g may be NULL)
- * with Ipopt (limited-memory quasi-Newton), both gradients by central
- * differences of step fd_step, the 2n components evaluated on `threads`
- * threads (f and g must then be thread-safe), stopping after max_seconds
- * of CPU time (0: no cap). x holds the start and
- * receives the solution; *f_out the objective there. Returns SPURDYN_OK
- * when Ipopt reports success or an acceptable level, SPURDYN_ERR_NUMERIC
- * otherwise; status gets Ipopt's return code in words. */
-spurdyn_status spurdyn_ipopt_fd(int n, const double *lo, const double *hi, double *x,
-                                spurdyn_scalar_fn f, spurdyn_scalar_fn g, void *ctx, double fd_step,
-                                int max_iter, int threads, double max_seconds, double *f_out,
-                                char *status, size_t status_size);
+/* min f(x) over lo <= x <= hi subject to g(x) <= 0, for spurdyn_ipopt_fd. */
+typedef struct spurdyn_fd_problem {
+    int n;                  /* variables, 1..64 */
+    const double *lo, *hi;  /* bounds */
+    spurdyn_scalar_fn f, g; /* objective; constraint (NULL: none) */
+    /* f and g at many points (may be NULL): each gradient's 2n points go to
+     * them at once (e.g. to be simulated as lanes of a batch); without
+     * them the points are evaluated on `threads` threads, f and g being
+     * then thread-safe */
+    spurdyn_points_fn f_points, g_points;
+    void *ctx;
+    double fd_step;     /* central-difference step */
+    int max_iter;       /* Ipopt iterations */
+    int threads;        /* 0: OpenMP's default */
+    double max_seconds; /* CPU time cap (0: none) */
+} spurdyn_fd_problem;
+
+/* Minimises the problem with Ipopt (limited-memory quasi-Newton), both
+ * gradients by central differences. x holds the start and receives the
+ * solution; *f_out the objective there. Returns SPURDYN_OK when Ipopt
+ * reports success or an acceptable level, SPURDYN_ERR_NUMERIC otherwise;
+ * status gets Ipopt's return code in words. */
+spurdyn_status spurdyn_ipopt_fd(const spurdyn_fd_problem *p, double *x, double *f_out, char *status,
+                                size_t status_size);
 
 /* Convergence history of the searches so far: evaluation count, objective,
  * best feasible so far. Returns the count; arrays owned by the optimizer. */

@@ -505,91 +505,17 @@ static double aggregate(const spurdyn_optim_params *p, double *v, int n)
     return m;
 }
 
-static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bool pitted,
-                         spurdyn_eval *out)
+/* The evaluation of design d from its n = draws x operating points
+ * simulations (val, rms: their values; why: the reason of the first that
+ * failed or did not converge, "" if none). */
+static void finish_eval(const spurdyn_optim_params *p, int ndraws, int npts, double *val,
+                        const double *rms, bool feas, bool conv, const char *why, spurdyn_eval *out)
 {
-    memset(out, 0, sizeof *out);
-    const spurdyn_optim_params *p = &o->p;
-    spurdyn_case c = case_of(o, d, pitted);
-    const int ndraws = p->robust == SPURDYN_ROBUST_NONE ? 1 : p->draws;
-    const int npts = p->npoints > 0 ? p->npoints : 1;
-    const int n = ndraws * npts;
-    double *val = malloc(sizeof(double) * (size_t)n * 2), *rms = val ? val + n : NULL;
-    if (!val) {
-        out->objective = INFINITY;
-        snprintf(out->reason, sizeof out->reason, "out of memory");
-        return;
-    }
-    bool feas = true, conv = true;
-    char reason[160] = "";
-    /* draws and operating points are independent simulations: each thread
-     * runs a contiguous share of them in the lanes of one batch */
-    enum { RS = 160 };
-    spurdyn_case *cs = malloc(sizeof *cs * (size_t)n);
-    spurdyn_sim_result *res = malloc(sizeof *res * (size_t)n);
-    spurdyn_status *sts = malloc(sizeof *sts * (size_t)n);
-    char *pre_why = calloc((size_t)n, RS); /* case i's reason not to simulate */
-    char *sim_why = calloc((size_t)n, RS); /* simulation k's reason */
-    int *slot = malloc(sizeof *slot * (size_t)n);
-    if (!cs || !res || !sts || !pre_why || !sim_why || !slot) {
-        free(cs), free(res), free(sts), free(pre_why), free(sim_why), free(slot), free(val);
-        out->objective = INFINITY;
-        snprintf(out->reason, sizeof out->reason, "out of memory");
-        return;
-    }
-    int nsim = 0;
-    for (int i = 0; i < n; i++) {
-        spurdyn_case ci = c;
-        int draw = i / npts, pt = i % npts;
-        if (ndraws > 1)
-            ci.errors.seed = p->seed + (uint64_t)draw;
-        if (p->npoints > 0) {
-            ci.speed = p->point_speed[pt];
-            ci.torque = p->point_torque[pt];
-        }
-        slot[i] = -1;
-        if (contact_ratio_ok(&ci, p->min_contact_ratio, pre_why + (size_t)i * RS, RS))
-            cs[slot[i] = nsim++] = ci;
-    }
-    spurdyn_status failed = SPURDYN_OK;
-#pragma omp parallel num_threads(p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1)
-    {
-        const int t = omp_get_thread_num(), T = omp_get_num_threads();
-        const int lo = nsim * t / T, hi = nsim * (t + 1) / T;
-        spurdyn_status st = spurdyn_cases_simulate(cs + lo, hi - lo, c.lanes, res + lo, sts + lo,
-                                                   sim_why + (size_t)lo * RS, RS);
-        if (st) {
-#pragma omp atomic write
-            failed = st;
-        }
-    }
-    /* in case order, as one simulation after another would give */
-    for (int i = 0; i < n; i++) {
-        bool f = false, cv = false;
-        const char *w = pre_why + (size_t)i * RS;
-        val[i] = rms[i] = INFINITY;
-        if (slot[i] >= 0) {
-            const int k = slot[i];
-            design_outcome(p, failed ? failed : sts[k], &res[k], &val[i], &rms[i], &f, &cv);
-            w = failed ? spurdyn_status_message(failed) : sim_why + (size_t)k * RS;
-        }
-        if ((!f || !cv) && !reason[0])
-            snprintf(reason, sizeof reason, "%s", w);
-        feas = feas && f;
-        conv = conv && cv;
-    }
-    free(cs);
-    free(res);
-    free(sts);
-    free(pre_why);
-    free(sim_why);
-    free(slot);
     out->feasible = feas;
     out->converged = conv;
-    snprintf(out->reason, sizeof out->reason, "%s", reason);
+    snprintf(out->reason, sizeof out->reason, "%s", why);
     if (!feas) {
         out->objective = INFINITY;
-        free(val);
         return;
     }
     /* the weighted mean over operating points, then the robust aggregate over draws */
@@ -607,7 +533,6 @@ static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bo
     }
     out->objective = aggregate(p, per_draw[0], ndraws);
     double rms_agg = aggregate(p, per_draw[1], ndraws);
-    free(val);
     if (p->max_rms > 0.0 && rms_agg > p->max_rms) {
         out->feasible = false;
         snprintf(out->reason, sizeof out->reason,
@@ -617,51 +542,197 @@ static void compute_eval(const spurdyn_optimizer *o, const spurdyn_design *d, bo
     }
 }
 
-spurdyn_status spurdyn_optimizer_evaluate(spurdyn_optimizer *o, const spurdyn_design *d,
-                                          bool pitted, spurdyn_eval *out)
+/* Evaluates designs d[0 .. m-1]: their draws and operating points are
+ * independent simulations, all of them run together, each thread a
+ * contiguous share in the lanes of one batch (so the points of a
+ * finite-difference gradient fill the lanes as one design's draws do). */
+static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, int m, bool pitted,
+                          spurdyn_eval *out)
 {
-    if (!o || !d || !out)
-        return SPURDYN_ERR_INVALID_ARG;
-    double key[SPURDYN_NVARS + 3];
-    memcpy(key, d->x, sizeof d->x);
-    key[SPURDYN_NVARS] = d->type;
-    key[SPURDYN_NVARS + 1] = d->shape;
-    key[SPURDYN_NVARS + 2] = pitted;
+    const spurdyn_optim_params *p = &o->p;
+    const int ndraws = p->robust == SPURDYN_ROBUST_NONE ? 1 : p->draws;
+    const int npts = p->npoints > 0 ? p->npoints : 1;
+    const int n = ndraws * npts, N = m * n;
+    enum { RS = 160 };
+    double *val = malloc(sizeof(double) * (size_t)N * 2);
+    spurdyn_case *cs = malloc(sizeof *cs * (size_t)N);
+    spurdyn_sim_result *res = malloc(sizeof *res * (size_t)N);
+    spurdyn_status *sts = malloc(sizeof *sts * (size_t)N);
+    char *pre_why = calloc((size_t)N, RS); /* case i's reason not to simulate */
+    char *sim_why = calloc((size_t)N, RS); /* simulation k's reason */
+    int *slot = malloc(sizeof *slot * (size_t)N);
+    if (!val || !cs || !res || !sts || !pre_why || !sim_why || !slot) {
+        free(cs), free(res), free(sts), free(pre_why), free(sim_why), free(slot), free(val);
+        for (int e = 0; e < m; e++) {
+            memset(&out[e], 0, sizeof out[e]);
+            out[e].objective = INFINITY;
+            snprintf(out[e].reason, sizeof out[e].reason, "out of memory");
+        }
+        return;
+    }
+    double *rms = val + N;
+    int nsim = 0;
+    for (int e = 0; e < m; e++) {
+        const spurdyn_case c = case_of(o, &d[e], pitted);
+        for (int i = e * n; i < (e + 1) * n; i++) {
+            spurdyn_case ci = c;
+            int draw = (i - e * n) / npts, pt = (i - e * n) % npts;
+            if (ndraws > 1)
+                ci.errors.seed = p->seed + (uint64_t)draw;
+            if (p->npoints > 0) {
+                ci.speed = p->point_speed[pt];
+                ci.torque = p->point_torque[pt];
+            }
+            slot[i] = -1;
+            if (contact_ratio_ok(&ci, p->min_contact_ratio, pre_why + (size_t)i * RS, RS))
+                cs[slot[i] = nsim++] = ci;
+        }
+    }
+    spurdyn_status failed = SPURDYN_OK;
+#pragma omp parallel num_threads(p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1)
+    {
+        const int t = omp_get_thread_num(), T = omp_get_num_threads();
+        const int lo = nsim * t / T, hi = nsim * (t + 1) / T;
+        spurdyn_status st = spurdyn_cases_simulate(cs + lo, hi - lo, o->base.lanes, res + lo,
+                                                   sts + lo, sim_why + (size_t)lo * RS, RS);
+        if (st) {
+#pragma omp atomic write
+            failed = st;
+        }
+    }
+    /* in case order, as one simulation after another would give */
+    for (int e = 0; e < m; e++) {
+        bool feas = true, conv = true;
+        char reason[160] = "";
+        for (int i = e * n; i < (e + 1) * n; i++) {
+            bool f = false, cv = false;
+            const char *w = pre_why + (size_t)i * RS;
+            val[i] = rms[i] = INFINITY;
+            if (slot[i] >= 0) {
+                const int k = slot[i];
+                design_outcome(p, failed ? failed : sts[k], &res[k], &val[i], &rms[i], &f, &cv);
+                w = failed ? spurdyn_status_message(failed) : sim_why + (size_t)k * RS;
+            }
+            if ((!f || !cv) && !reason[0])
+                snprintf(reason, sizeof reason, "%s", w);
+            feas = feas && f;
+            conv = conv && cv;
+        }
+        memset(&out[e], 0, sizeof out[e]);
+        finish_eval(p, ndraws, npts, val + e * n, rms + e * n, feas, conv, reason, &out[e]);
+    }
+    free(cs);
+    free(res);
+    free(sts);
+    free(pre_why);
+    free(sim_why);
+    free(slot);
+    free(val);
+}
+
+/* The evaluation cache: a design's key and its slot. */
+typedef struct cache_key {
+    double k[SPURDYN_NVARS + 3];
+    size_t slot;
+} cache_key;
+
+static cache_key key_of(const spurdyn_optimizer *o, const spurdyn_design *d, bool pitted)
+{
+    cache_key c;
+    memcpy(c.k, d->x, sizeof d->x);
+    c.k[SPURDYN_NVARS] = d->type;
+    c.k[SPURDYN_NVARS + 1] = d->shape;
+    c.k[SPURDYN_NVARS + 2] = pitted;
     if (o->p.hold_centre_distance || !o->p.vary[SPURDYN_VAR_X2])
-        key[SPURDYN_VAR_X2] = 0.0; /* not an independent coordinate */
+        c.k[SPURDYN_VAR_X2] = 0.0; /* not an independent coordinate */
     uint64_t h = 1469598103934665603ull;
-    const unsigned char *bytes = (const unsigned char *)key;
-    for (size_t i = 0; i < sizeof key; i++)
+    const unsigned char *bytes = (const unsigned char *)c.k;
+    for (size_t i = 0; i < sizeof c.k; i++)
         h = (h ^ bytes[i]) * 1099511628211ull;
+    c.slot = (size_t)(h % CACHE_SIZE);
+    return c;
+}
+
+static bool cache_find(spurdyn_optimizer *o, const cache_key *key, spurdyn_eval *out)
+{
     bool hit = false;
-    size_t slot = (size_t)(h % CACHE_SIZE);
 #pragma omp critical(spurdyn_cache)
     {
         for (int probe = 0; probe < 16; probe++) {
-            cache_entry *e = &o->cache[(slot + (size_t)probe) % CACHE_SIZE];
-            if (e->used && !memcmp(e->key, key, sizeof key)) {
+            cache_entry *e = &o->cache[(key->slot + (size_t)probe) % CACHE_SIZE];
+            if (e->used && !memcmp(e->key, key->k, sizeof key->k)) {
                 *out = e->value;
                 hit = true;
                 break;
             }
         }
     }
-    if (hit)
-        return SPURDYN_OK;
-    compute_eval(o, d, pitted, out);
+    return hit;
+}
+
+static void cache_store(spurdyn_optimizer *o, const cache_key *key, const spurdyn_eval *v)
+{
 #pragma omp critical(spurdyn_cache)
     {
         for (int probe = 0; probe < 16; probe++) {
-            cache_entry *e = &o->cache[(slot + (size_t)probe) % CACHE_SIZE];
+            cache_entry *e = &o->cache[(key->slot + (size_t)probe) % CACHE_SIZE];
             if (!e->used || probe == 15) {
                 e->used = true;
-                memcpy(e->key, key, sizeof key);
-                e->value = *out;
+                memcpy(e->key, key->k, sizeof key->k);
+                e->value = *v;
                 break;
             }
         }
         o->evaluations++;
     }
+}
+
+long spurdyn_optimizer_evaluations(const spurdyn_optimizer *o)
+{
+    long n;
+#pragma omp critical(spurdyn_cache)
+    n = o->evaluations;
+    return n;
+}
+
+spurdyn_status spurdyn_optimizer_evaluate(spurdyn_optimizer *o, const spurdyn_design *d,
+                                          bool pitted, spurdyn_eval *out)
+{
+    return spurdyn_optimizer_evaluate_many(o, d, 1, pitted, out);
+}
+
+spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurdyn_design *d, int m,
+                                               bool pitted, spurdyn_eval *out)
+{
+    enum { MANY = 128 };
+    if (!o || !d || !out || m < 1 || m > MANY)
+        return SPURDYN_ERR_INVALID_ARG;
+    cache_key keys[MANY];
+    spurdyn_design miss[MANY];
+    spurdyn_eval computed[MANY];
+    int at[MANY], nmiss = 0;
+    for (int e = 0; e < m; e++) {
+        keys[e] = key_of(o, &d[e], pitted);
+        if (cache_find(o, &keys[e], &out[e]))
+            continue;
+        /* a design given twice is simulated once */
+        int same = -1;
+        for (int q = 0; q < nmiss && same < 0; q++)
+            if (!memcmp(keys[at[q]].k, keys[e].k, sizeof keys[e].k))
+                same = q;
+        if (same >= 0)
+            continue;
+        at[nmiss] = e;
+        miss[nmiss++] = d[e];
+    }
+    if (nmiss)
+        compute_evals(o, miss, nmiss, pitted, computed);
+    for (int q = 0; q < nmiss; q++)
+        cache_store(o, &keys[at[q]], &computed[q]);
+    for (int e = 0; e < m; e++)
+        for (int q = 0; q < nmiss; q++)
+            if (!memcmp(keys[at[q]].k, keys[e].k, sizeof keys[e].k))
+                out[e] = computed[q];
     return SPURDYN_OK;
 }
 
@@ -718,41 +789,56 @@ static void record(spurdyn_optimizer *o, double value, bool feasible)
     }
 }
 
-/* The condition's objective of one design; infeasible designs get a penalty
- * that grows with the distance from the base design, so that the search
- * still moves. */
+/* The condition's objectives of designs d[0 .. m-1] (m <= 128), evaluated
+ * together; infeasible designs get a penalty that grows with the distance
+ * from the base design, so that the search still moves. */
+static void condition_values(search_ctx *s, const spurdyn_design *d, int m, spurdyn_eval *ev,
+                             double *value)
+{
+    enum { MANY = 128 };
+    spurdyn_eval pit[MANY];
+    spurdyn_design worse[MANY];
+    int at[MANY], nw = 0;
+    spurdyn_optimizer_evaluate_many(s->o, d, m, s->cond == 1, ev);
+    for (int e = 0; s->cond == 2 && e < m; e++)
+        if (ev[e].feasible) {
+            at[nw] = e;
+            worse[nw++] = d[e];
+        }
+    if (nw)
+        spurdyn_optimizer_evaluate_many(s->o, worse, nw, true, pit);
+    for (int q = 0; q < nw; q++)
+        if (!pit[q].feasible || pit[q].objective > ev[at[q]].objective)
+            ev[at[q]] = pit[q];
+    for (int e = 0; e < m; e++) {
+        record(s->o, ev[e].objective, ev[e].feasible && isfinite(ev[e].objective));
+#pragma omp critical(spurdyn_search)
+        {
+            s->evals++;
+            if (ev[e].feasible && !ev[e].converged)
+                s->unconverged++;
+            if (!ev[e].feasible || !isfinite(ev[e].objective))
+                s->failed++;
+            /* ties go to the smaller design vector, so that the order in which
+             * threads finish cannot change the answer */
+            if (ev[e].feasible && isfinite(ev[e].objective) &&
+                (!s->have_best || ev[e].objective < s->best_eval.objective ||
+                 (ev[e].objective == s->best_eval.objective &&
+                  memcmp(d[e].x, s->best.x, sizeof d[e].x) < 0))) {
+                s->best = d[e];
+                s->best_eval = ev[e];
+                s->have_best = true;
+            }
+        }
+        value[e] = !ev[e].feasible || !isfinite(ev[e].objective) ? PENALTY : ev[e].objective;
+    }
+}
+
 static double condition_value(search_ctx *s, const spurdyn_design *d, spurdyn_eval *ev)
 {
-    spurdyn_eval a, b;
-    spurdyn_optimizer_evaluate(s->o, d, s->cond == 1, &a);
-    *ev = a;
-    if (s->cond == 2 && a.feasible) {
-        spurdyn_optimizer_evaluate(s->o, d, true, &b);
-        if (!b.feasible || b.objective > a.objective)
-            *ev = b;
-    }
-    record(s->o, ev->objective, ev->feasible && isfinite(ev->objective));
-#pragma omp critical(spurdyn_search)
-    {
-        s->evals++;
-        if (ev->feasible && !ev->converged)
-            s->unconverged++;
-        if (!ev->feasible || !isfinite(ev->objective))
-            s->failed++;
-        /* ties go to the smaller design vector, so that the order in which
-         * threads finish cannot change the answer */
-        if (ev->feasible && isfinite(ev->objective) &&
-            (!s->have_best || ev->objective < s->best_eval.objective ||
-             (ev->objective == s->best_eval.objective &&
-              memcmp(d->x, s->best.x, sizeof d->x) < 0))) {
-            s->best = *d;
-            s->best_eval = *ev;
-            s->have_best = true;
-        }
-    }
-    if (!ev->feasible || !isfinite(ev->objective))
-        return PENALTY;
-    return ev->objective;
+    double v;
+    condition_values(s, d, 1, ev, &v);
+    return v;
 }
 
 static double nlopt_objective(unsigned n, const double *u, double *grad, void *data)
@@ -839,40 +925,34 @@ static void run_nlopt(search_ctx *s, nlopt_algorithm alg, int maxeval, const dou
 
 /* ---- Ipopt with finite-difference gradients ------------------------------- */
 
-typedef struct fd_problem {
-    int n;
-    spurdyn_scalar_fn f, g;
-    void *ctx;
-    double h;
-    int threads;
-} fd_problem;
-
-/* Central differences of fn at x, the 2n evaluations on the threads. */
-static void fd_gradient(const fd_problem *p, spurdyn_scalar_fn fn, const double *x, double *grad)
+/* Central differences of fn at x: the 2n points (x + h e_i, x - h e_i, ...)
+ * at once through fn_points when given, else one by one on the threads. */
+static void fd_gradient(const spurdyn_fd_problem *p, spurdyn_scalar_fn fn,
+                        spurdyn_points_fn fn_points, const double *x, double *grad)
 {
     const int n = p->n;
-    double plus[64], minus[64];
-#pragma omp parallel for schedule(static, 1) num_threads(p->threads)
+    double u[2 * 64 * 64], v[2 * 64];
     for (int k = 0; k < 2 * n; k++) {
-        double u[64];
-        memcpy(u, x, sizeof(double) * (size_t)n);
-        int i = k / 2;
-        u[i] += (k % 2 ? -p->h : p->h);
-        double v = fn(u, p->ctx);
-        if (k % 2)
-            minus[i] = v;
-        else
-            plus[i] = v;
+        double *uk = u + (size_t)k * (size_t)n;
+        memcpy(uk, x, sizeof(double) * (size_t)n);
+        uk[k / 2] += (k % 2 ? -p->fd_step : p->fd_step);
+    }
+    if (fn_points) {
+        fn_points(u, n, 2 * n, v, p->ctx);
+    } else {
+#pragma omp parallel for schedule(static, 1) num_threads(p->threads)
+        for (int k = 0; k < 2 * n; k++)
+            v[k] = fn(u + (size_t)k * (size_t)n, p->ctx);
     }
     for (int i = 0; i < n; i++)
-        grad[i] = (plus[i] - minus[i]) / (2.0 * p->h);
+        grad[i] = (v[2 * i] - v[2 * i + 1]) / (2.0 * p->fd_step);
 }
 
 static Bool ip_f(Index n, Number *x, Bool new_x, Number *obj, UserDataPtr data)
 {
     (void)n;
     (void)new_x;
-    const fd_problem *p = data;
+    const spurdyn_fd_problem *p = data;
     *obj = p->f(x, p->ctx);
     return isfinite(*obj) ? TRUE : FALSE;
 }
@@ -881,8 +961,8 @@ static Bool ip_grad_f(Index n, Number *x, Bool new_x, Number *g, UserDataPtr dat
 {
     (void)n;
     (void)new_x;
-    const fd_problem *p = data;
-    fd_gradient(p, p->f, x, g);
+    const spurdyn_fd_problem *p = data;
+    fd_gradient(p, p->f, p->f_points, x, g);
     return TRUE;
 }
 
@@ -891,7 +971,7 @@ static Bool ip_g(Index n, Number *x, Bool new_x, Index m, Number *g, UserDataPtr
     (void)n;
     (void)new_x;
     (void)m;
-    const fd_problem *p = data;
+    const spurdyn_fd_problem *p = data;
     g[0] = p->g(x, p->ctx);
     return isfinite(g[0]) ? TRUE : FALSE;
 }
@@ -902,7 +982,7 @@ static Bool ip_jac_g(Index n, Number *x, Bool new_x, Index m, Index nele, Index 
     (void)new_x;
     (void)m;
     (void)nele;
-    const fd_problem *p = data;
+    const spurdyn_fd_problem *p = data;
     if (!values) {
         for (int i = 0; i < n; i++) {
             iRow[i] = 0;
@@ -910,7 +990,7 @@ static Bool ip_jac_g(Index n, Number *x, Bool new_x, Index m, Index nele, Index 
         }
         return TRUE;
     }
-    fd_gradient(p, p->g, x, values);
+    fd_gradient(p, p->g, p->g_points, x, values);
     return TRUE;
 }
 
@@ -923,22 +1003,20 @@ static Bool ip_h(Index n, Number *x, Bool new_x, Number obj_factor, Index m, Num
     return FALSE; /* limited-memory quasi-Newton: Ipopt 3.11's C interface still asks */
 }
 
-spurdyn_status spurdyn_ipopt_fd(int n, const double *lo, const double *hi, double *x,
-                                spurdyn_scalar_fn f, spurdyn_scalar_fn g, void *ctx, double fd_step,
-                                int max_iter, int threads, double max_seconds, double *f_out,
+spurdyn_status spurdyn_ipopt_fd(const spurdyn_fd_problem *problem, double *x, double *f_out,
                                 char *status, size_t status_size)
 {
-    if (n < 1 || n > 64 || !lo || !hi || !x || !f || !(fd_step > 0.0) || max_iter < 1)
+    if (!problem || problem->n < 1 || problem->n > 64 || !problem->lo || !problem->hi || !x ||
+        !problem->f || !(problem->fd_step > 0.0) || problem->max_iter < 1)
         return SPURDYN_ERR_INVALID_ARG;
-    fd_problem p = {.n = n,
-                    .f = f,
-                    .g = g,
-                    .ctx = ctx,
-                    .h = fd_step,
-                    .threads = threads > 0 ? threads : omp_get_max_threads()};
+    spurdyn_fd_problem p = *problem;
+    if (p.threads <= 0)
+        p.threads = omp_get_max_threads();
+    const bool g = p.g != NULL;
     double gl = -1e19, gu = 0.0;
-    IpoptProblem prob = CreateIpoptProblem(n, (Number *)lo, (Number *)hi, g ? 1 : 0, &gl, &gu,
-                                           g ? n : 0, 0, 0, ip_f, ip_g, ip_grad_f, ip_jac_g, ip_h);
+    IpoptProblem prob =
+        CreateIpoptProblem(p.n, (Number *)p.lo, (Number *)p.hi, g ? 1 : 0, &gl, &gu, g ? p.n : 0, 0,
+                           0, ip_f, ip_g, ip_grad_f, ip_jac_g, ip_h);
     if (!prob) {
         snprintf(status, status_size, "Ipopt could not be set up");
         return SPURDYN_ERR_NUMERIC;
@@ -946,11 +1024,11 @@ spurdyn_status spurdyn_ipopt_fd(int n, const double *lo, const double *hi, doubl
     AddIpoptStrOption(prob, "sb", "yes");
     AddIpoptIntOption(prob, "print_level", 0);
     AddIpoptStrOption(prob, "hessian_approximation", "limited-memory");
-    AddIpoptIntOption(prob, "max_iter", max_iter);
+    AddIpoptIntOption(prob, "max_iter", p.max_iter);
     AddIpoptNumOption(prob, "tol", 1e-6);
     AddIpoptNumOption(prob, "acceptable_tol", 1e-4);
-    if (max_seconds > 0)
-        AddIpoptNumOption(prob, "max_cpu_time", max_seconds);
+    if (p.max_seconds > 0)
+        AddIpoptNumOption(prob, "max_cpu_time", p.max_seconds);
     double gv = 0, obj = 0;
     enum ApplicationReturnStatus r =
         IpoptSolve(prob, x, g ? &gv : NULL, &obj, NULL, NULL, NULL, &p);
@@ -979,16 +1057,33 @@ static double form_b_objective(const double *u, void *ctx)
     return -u[c->it_tol]; /* maximise the tolerance */
 }
 
+/* The constraint at m points u + k n at once (a gradient's points evaluated
+ * together). */
+static void form_b_constraints(const double *u, int n, int m, double *out, void *ctx)
+{
+    enum { MANY = 128 };
+    const form_b *c = ctx;
+    if (m < 1 || m > MANY || spurdyn_optimizer_stopped(c->s->o)) {
+        for (int k = 0; k < m; k++)
+            out[k] = NAN; /* Ipopt stops on an evaluation error */
+        return;
+    }
+    spurdyn_design d[MANY];
+    spurdyn_eval ev[MANY];
+    double v[MANY];
+    memset(d, 0, sizeof(d[0]) * (size_t)m); /* (gcc cannot see to_design fill them) */
+    for (int k = 0; k < m; k++)
+        to_design(c->s, u + (size_t)k * (size_t)n, &d[k]);
+    condition_values(c->s, d, m, ev, v);
+    for (int k = 0; k < m; k++)
+        out[k] = v[k] / c->s->o->p.target - 1.0;
+}
+
 static double form_b_constraint(const double *u, void *ctx)
 {
-    const form_b *c = ctx;
-    if (spurdyn_optimizer_stopped(c->s->o))
-        return NAN; /* Ipopt stops on an evaluation error */
-    spurdyn_design d;
-    to_design(c->s, u, &d);
-    spurdyn_eval ev;
-    double v = condition_value(c->s, &d, &ev);
-    return v / c->s->o->p.target - 1.0;
+    double v;
+    form_b_constraints(u, 0, 1, &v, ctx);
+    return v;
 }
 
 static void run_ipopt(search_ctx *s, char *status, size_t ssize)
@@ -1005,8 +1100,18 @@ static void run_ipopt(search_ctx *s, char *status, size_t ssize)
     for (int i = 0; i < n; i++)
         u[i] = i == c.it_tol ? 0.05 : 0.5; /* a tight tolerance: feasible */
     int iters = s->o->p.local_evaluations > 0 ? s->o->p.local_evaluations : 50;
-    spurdyn_ipopt_fd(n, lo, hi, u, form_b_objective, form_b_constraint, &c, 1e-3, iters,
-                     s->o->p.threads, s->o->p.max_seconds, &f, status, ssize);
+    const spurdyn_fd_problem fp = {.n = n,
+                                   .lo = lo,
+                                   .hi = hi,
+                                   .f = form_b_objective,
+                                   .g = form_b_constraint,
+                                   .g_points = form_b_constraints,
+                                   .ctx = &c,
+                                   .fd_step = 1e-3,
+                                   .max_iter = iters,
+                                   .threads = s->o->p.threads,
+                                   .max_seconds = s->o->p.max_seconds};
+    spurdyn_ipopt_fd(&fp, u, &f, status, ssize);
     /* the answer of form (b) is Ipopt's final point when it meets the target */
     spurdyn_design d;
     to_design(s, u, &d);
