@@ -3,7 +3,8 @@
  * for the scalar path, 4 lanes (AVX2) and 8 lanes (AVX-512), on 1 and 2
  * threads (one engine per thread), for the default settings and with the
  * one-period window and shooting. The designs are a tolerance-like family:
- * tip relief 0 .. 19.1 um in 0.075 um steps, healthy (no profile errors:
+ * tip relief 0 .. 18.9 um in 0.3 um steps (the 64 designs four times over,
+ * so that 16 groups keep 2 threads balanced), healthy (no profile errors:
  * every design's steady period is one mesh period).
  * Each line is the best of REPS runs in one process (ratios, not absolute
  * times, are the point on a shared machine); every batch result is
@@ -18,7 +19,7 @@
 #include "spurdyn/simulate.h"
 #include "timing.h"
 
-enum { N = 256, GROUP = 16, REPS = 5 }; /* 16 groups: the threads stay balanced */
+enum { N = 256, FAMILY = 64, GROUP = 16, REPS = 5 };
 
 typedef struct family {
     design d[N];
@@ -62,7 +63,7 @@ int main(void)
     static family f;
     for (int i = 0; i < N; i++) {
         char amount[64];
-        snprintf(amount, sizeof amount, "relief.amount_um=%.3f", 0.075 * i);
+        snprintf(amount, sizeof amount, "relief.amount_um=%.1f", 0.3 * (i % FAMILY));
         if (design_make(&f.d[i], (const char *const[]){"relief.type=tip", amount, NULL}))
             return 1;
         f.m[i] = f.d[i].model;
@@ -74,8 +75,8 @@ int main(void)
                     {"one-period window", true, false},
                     {"shooting + one-period window", true, true}};
     printf("spurdyn batch benchmark: case A, 1500 rpm, 100 N m, %d designs (tip relief 0..%.1f "
-           "um) in groups of %d, RK4 256 steps per mesh, best of %d\n",
-           N, 0.075 * (N - 1), GROUP, REPS);
+           "um, %d times) in groups of %d, RK4 256 steps per mesh, best of %d\n",
+           N, 0.3 * (FAMILY - 1), N / FAMILY, GROUP, REPS);
     printf("%-40s %-8s %7s %7s %12s %9s %s\n", "settings", "kernel", "lanes", "threads",
            "designs/s", "vs scalar", "results");
     static spurdyn_sim_result ref[N], res[N];
