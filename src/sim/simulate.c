@@ -620,6 +620,12 @@ static shoot_next shoot_resume(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_res
 
 #undef FALL_BACK
 
+/* Grid steps per steady period. */
+static long period_steps(const sim_job *j)
+{
+    return (long)j->s->steps_per_mesh * j->pm;
+}
+
 /* The transient's period j->n: the advance over [t, n P]. */
 static void begin_period(sim_job *j)
 {
@@ -627,7 +633,7 @@ static void begin_period(sim_job *j)
         j->y[i] = 0.0;
     j->a_t0 = j->t;
     j->a_t1 = j->n * j->P;
-    j->a_steps = (long)j->s->steps_per_mesh * j->pm;
+    j->a_steps = period_steps(j);
     j->observing = false;
 }
 
@@ -791,7 +797,7 @@ static shoot_ctx shoot_ctx_of(sim_job *j)
                        .info = &j->info,
                        .t0 = j->t,
                        .P = j->P,
-                       .steps = (long)j->s->steps_per_mesh * j->pm,
+                       .steps = period_steps(j),
                        .tol = j->s->steady_tol,
                        .m = j->m,
                        .flows = j->flows,
@@ -812,16 +818,33 @@ int sim_job_shot_starts(const sim_job *j, int *k, double (*x)[SPURDYN_STATE_DIM]
     return SIM_SHOT_STARTS;
 }
 
-/* The shooting's flow from sh->x in the job's own lane: its first period. */
-static void begin_shot_period(sim_job *j)
+/* Period `period` of a flow from t0 (steady period P, `steps` grid steps)
+ * as the job's next advance, its quadratures from 0 (as flow() does). */
+static void begin_flow_advance(sim_job *j, double t0, int period, double P, long steps)
 {
-    const sim_shot *sh = j->shot;
     for (size_t i = SPURDYN_STATE_DIM; i < j->run.dim; i++)
         j->y[i] = 0.0;
-    j->a_t0 = sh->ft0 + sh->done * j->P;
-    j->a_t1 = sh->ft0 + (sh->done + 1) * j->P;
-    j->a_steps = (long)j->s->steps_per_mesh * j->pm;
+    j->a_t0 = t0 + period * P;
+    j->a_t1 = t0 + (period + 1) * P;
+    j->a_steps = steps;
     j->observing = false;
+}
+
+/* After a flow's period (st: the integrator's status; *done: periods
+ * integrated before it): true when the next of its k periods has begun,
+ * else the flow has ended with status *st (a non-finite end state is
+ * SPURDYN_ERR_NUMERIC). */
+static bool flow_goes_on(sim_job *j, spurdyn_status *st, int *done, int k, double t0, double P,
+                         long steps)
+{
+    if (!*st && ++*done < k) {
+        begin_flow_advance(j, t0, *done, P, steps);
+        return true;
+    }
+    for (int i = 0; !*st && i < SPURDYN_STATE_DIM; i++)
+        if (!isfinite(j->y[i]))
+            *st = SPURDYN_ERR_NUMERIC;
+    return false;
 }
 
 /* Serves the shooting's flows (r: what it asks next) until it asks for one
@@ -838,7 +861,7 @@ static spurdyn_status shoot_serve(sim_job *j, shoot_next r)
                 j->phase = SIM_SHOOT;
                 sh->done = 0;
                 memcpy(j->y, sh->x, sizeof sh->x);
-                begin_shot_period(j);
+                begin_flow_advance(j, sh->ft0, 0, j->P, period_steps(j));
                 return SPURDYN_OK;
             }
             sh->fst = flow(&c, sh->ft0, sh->fk, sh->x, sh->out);
@@ -882,13 +905,8 @@ spurdyn_status sim_job_shoot(sim_job *j)
 static spurdyn_status shot_period_done(sim_job *j, spurdyn_status st)
 {
     sim_shot *sh = j->shot;
-    if (!st && ++sh->done < sh->fk) {
-        begin_shot_period(j);
+    if (flow_goes_on(j, &st, &sh->done, sh->fk, sh->ft0, j->P, period_steps(j)))
         return SPURDYN_OK;
-    }
-    for (int i = 0; !st && i < SPURDYN_STATE_DIM; i++)
-        if (!isfinite(j->y[i]))
-            st = SPURDYN_ERR_NUMERIC;
     if (!st)
         memcpy(sh->out, j->y, sizeof sh->out);
     sh->fst = st;
@@ -934,18 +952,6 @@ static void window_done(sim_job *j)
     j->phase = SIM_DONE;
 }
 
-/* The flow's period j->flow_done: the advance over one steady period. */
-static void begin_flow_period(sim_job *j)
-{
-    const sim_flows *f = j->flow;
-    for (size_t i = SPURDYN_STATE_DIM; i < j->run.dim; i++)
-        j->y[i] = 0.0;
-    j->a_t0 = f->t0 + j->flow_done * f->P;
-    j->a_t1 = f->t0 + (j->flow_done + 1) * f->P;
-    j->a_steps = f->steps;
-    j->observing = false;
-}
-
 spurdyn_status sim_job_start_flow(sim_job *j, const sim_flows *f, int i,
                                   const spurdyn_sim_settings *s)
 {
@@ -961,7 +967,7 @@ spurdyn_status sim_job_start_flow(sim_job *j, const sim_flows *f, int i,
         return st;
     memcpy(j->y, f->x[i], sizeof(double) * SPURDYN_STATE_DIM);
     j->phase = SIM_FLOW;
-    begin_flow_period(j);
+    begin_flow_advance(j, f->t0, 0, f->P, f->steps);
     return SPURDYN_OK;
 }
 
@@ -969,13 +975,8 @@ spurdyn_status sim_job_start_flow(sim_job *j, const sim_flows *f, int i,
 static spurdyn_status flow_period_done(sim_job *j, spurdyn_status st)
 {
     const sim_flows *f = j->flow;
-    if (!st && ++j->flow_done < f->k) {
-        begin_flow_period(j);
+    if (flow_goes_on(j, &st, &j->flow_done, f->k, f->t0, f->P, f->steps))
         return SPURDYN_OK;
-    }
-    for (int i = 0; !st && i < SPURDYN_STATE_DIM; i++)
-        if (!isfinite(j->y[i]))
-            st = SPURDYN_ERR_NUMERIC;
     if (!st)
         memcpy(f->out[j->flow_index], j->y, sizeof(double) * SPURDYN_STATE_DIM);
     if (f->work) {
