@@ -46,8 +46,7 @@ static double rate(const family *f, const spurdyn_sim_settings *s, int lanes, in
                 *kernel = spurdyn_batch_kernel(b);
 #pragma omp for schedule(dynamic)
                 for (int g = 0; g < N / GROUP; g++)
-                    spurdyn_batch_simulate(b, GROUP, f->m + g * GROUP, out + g * GROUP, NULL,
-                                           NULL);
+                    spurdyn_batch_simulate(b, GROUP, f->m + g * GROUP, out + g * GROUP, NULL, NULL);
                 spurdyn_batch_destroy(b);
             }
         }
