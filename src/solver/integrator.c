@@ -398,8 +398,9 @@ long spurdyn_integrator_plain_run(const spurdyn_integrator *it, long max, double
         return 1;
     /* the breakpoint's step, then the exact tests around it */
     const double x = (it->next_bp - it->t0) / it->h;
-    long j = x < (double)last ? (long)floor(x) : last;
-    j = j < it->i ? it->i : j;
+    long j = last;
+    if (x < (double)last) /* (x >= i: prepare() keeps next_bp beyond ta) */
+        j = x > (double)it->i ? (long)floor(x) : it->i;
     while (j > it->i && !plain_ahead(it, j))
         j--;
     while (j < last && plain_ahead(it, j + 1))
