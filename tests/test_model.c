@@ -441,8 +441,105 @@ static void failures(void)
     design_free(&d);
 }
 
+/* y' = -y with breakpoints at 0.2371 and 0.5 and at every 0.03125 (a grid
+ * time) after 0.8: the integrator's runs of plain steps. */
+static int decay(double t, const double *y, double *dydt, void *ctx)
+{
+    (void)t, (void)ctx;
+    dydt[0] = -y[0];
+    return 0;
+}
+
+static double decay_breaks(double t, void *ctx)
+{
+    (void)ctx;
+    if (t < 0.2371)
+        return 0.2371;
+    if (t < 0.5)
+        return 0.5;
+    const double k = floor((t - 0.8) / 0.03125) + 1.0;
+    return t < 0.8 ? 0.8 : 0.8 + (k > 0.0 ? k : 1.0) * 0.03125;
+}
+
+static void plain_runs(void)
+{
+    const spurdyn_ode_system sys = {.dim = 1, .rhs = decay, .next_breakpoint = decay_breaks};
+    spurdyn_solver_settings s;
+    spurdyn_solver_settings_defaults(&s);
+    spurdyn_integrator *a, *b;
+    spurdyn_integrator_create(&s, 1, &a);
+    spurdyn_integrator_create(&s, 1, &b);
+    enum { N = 64 }; /* h = 1/64: 0.5, 0.8 + k/32 are grid times, 0.2371 is not */
+    /* the reference: which steps prepare() finds plain, one by one */
+    int plain[N];
+    double y = 1.0, ta, tb;
+    spurdyn_integrator_begin(a, &sys, 0.0, 1.0, N);
+    for (int i = 0; i < N; i++) {
+        plain[i] = spurdyn_integrator_prepare(a, &sys, &y, &ta, &tb);
+        spurdyn_integrator_take(a, &sys, &y);
+    }
+    /* the runs, each checked against the reference; the steps of a run are
+     * taken by take() too, so both advances stay in step */
+    double yb = 1.0, t0, h;
+    int bad = 0, runs = 0;
+    long i;
+    spurdyn_integrator_begin(b, &sys, 0.0, 1.0, N);
+    for (int k = 0; k < N;) {
+        const int pr = spurdyn_integrator_prepare(b, &sys, &yb, &ta, &tb);
+        if (pr != 1) {
+            spurdyn_integrator_take(b, &sys, &yb);
+            k++;
+            continue;
+        }
+        const long run = spurdyn_integrator_plain_run(b, 1000, &t0, &h, &i);
+        /* the plain steps from k up to the breakpoint after it (a step that
+         * starts on it asks for the next one: a new run), the advance's
+         * last step excluded */
+        const double bp = decay_breaks(ta, NULL);
+        long want = 1;
+        while (k + want < N - 1 && plain[k + want] == 1 && (double)(k + want) / N + 1e-9 / N < bp)
+            want++;
+        if (run != want)
+            printf("# run at step %d: %ld, expected %ld\n", k, run, want);
+        bad += run != want || i != k || t0 != 0.0 || h != 1.0 / N;
+        runs++;
+        for (long q = 0; q < run; q++, k++) {
+            if (q > 0)
+                spurdyn_integrator_prepare(b, &sys, &yb, &ta, &tb);
+            spurdyn_integrator_take(b, &sys, &yb);
+        }
+    }
+    ok(bad == 0 && y == yb && runs >= 4,
+       "plain runs: %d runs, each as long as the plain steps prepare() finds before the next "
+       "breakpoint (y(1) %.15g both ways)",
+       runs, yb);
+    /* accept_run(c) completes c steps as c accept() calls do */
+    spurdyn_integrator_stats sa, sb;
+    const double g[1] = {0.0};
+    spurdyn_integrator_begin(a, &sys, 0.0, 1.0, N);
+    spurdyn_integrator_begin(b, &sys, 0.0, 1.0, N);
+    for (int q = 0; q < 5; q++) {
+        spurdyn_integrator_prepare(a, &sys, &y, &ta, &tb);
+        spurdyn_integrator_accept(a, g, g, 0);
+    }
+    spurdyn_integrator_prepare(b, &sys, &yb, &ta, &tb);
+    spurdyn_integrator_accept_run(b, 5, g, 0);
+    double ta_a, tb_a, ta_b, tb_b;
+    spurdyn_integrator_prepare(a, &sys, &y, &ta_a, &tb_a);
+    spurdyn_integrator_prepare(b, &sys, &yb, &ta_b, &tb_b);
+    spurdyn_integrator_stats_get(a, &sa);
+    spurdyn_integrator_stats_get(b, &sb);
+    ok(ta_a == ta_b && tb_a == tb_b && sa.steps - sb.steps == 0 &&
+           sa.rhs_evaluations == sb.rhs_evaluations,
+       "accept_run(5) leaves the integrator where 5 accept() calls do (next step [%g, %g])", ta_b,
+       tb_b);
+    spurdyn_integrator_destroy(a);
+    spurdyn_integrator_destroy(b);
+}
+
 int main(void)
 {
+    plain_runs();
     modes();
     linear_limit();
     rk4_order();
