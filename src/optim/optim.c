@@ -710,29 +710,29 @@ spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurd
     cache_key keys[MANY];
     spurdyn_design miss[MANY];
     spurdyn_eval computed[MANY];
-    int at[MANY], nmiss = 0;
+    int at[MANY], from[MANY], nmiss = 0; /* from[e]: the miss that gives out[e], or -1 */
     for (int e = 0; e < m; e++) {
         keys[e] = key_of(o, &d[e], pitted);
+        from[e] = -1;
         if (cache_find(o, &keys[e], &out[e]))
             continue;
         /* a design given twice is simulated once */
-        int same = -1;
-        for (int q = 0; q < nmiss && same < 0; q++)
+        for (int q = 0; q < nmiss && from[e] < 0; q++)
             if (!memcmp(keys[at[q]].k, keys[e].k, sizeof keys[e].k))
-                same = q;
-        if (same >= 0)
-            continue;
-        at[nmiss] = e;
-        miss[nmiss++] = d[e];
+                from[e] = q;
+        if (from[e] < 0) {
+            from[e] = nmiss;
+            at[nmiss] = e;
+            miss[nmiss++] = d[e];
+        }
     }
     if (nmiss)
         compute_evals(o, miss, nmiss, pitted, computed);
     for (int q = 0; q < nmiss; q++)
         cache_store(o, &keys[at[q]], &computed[q]);
     for (int e = 0; e < m; e++)
-        for (int q = 0; q < nmiss; q++)
-            if (!memcmp(keys[at[q]].k, keys[e].k, sizeof keys[e].k))
-                out[e] = computed[q];
+        if (from[e] >= 0)
+            out[e] = computed[from[e]];
     return SPURDYN_OK;
 }
 
