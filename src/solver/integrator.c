@@ -362,21 +362,6 @@ const double *spurdyn_integrator_start_events(const spurdyn_integrator *it)
     return it->g_cached ? it->g1 : NULL;
 }
 
-bool spurdyn_integrator_accept(spurdyn_integrator *it, const double *g0, const double *g1,
-                               int nevents)
-{
-    double frac;
-    if (first_crossing(it->g_cached ? it->g1 : g0, g1, nevents, &frac) >= 0)
-        return false;                 /* substep() locates it */
-    for (int k = 0; k < nevents; k++) /* a handful: no memcpy call */
-        it->g1[k] = g1[k];
-    it->g_cached = true;
-    it->stats.rhs_evaluations += 4;
-    it->stats.steps++;
-    it->i++;
-    return true;
-}
-
 /* Whether prepare() at grid step j > i would keep next_bp and find the step
  * plain: next_bp lies beyond ta + eps and not before tb - eps. Both hold
  * for every j from i + 1 up to some last one (ta and tb grow with j). */
@@ -410,12 +395,22 @@ long spurdyn_integrator_plain_run(const spurdyn_integrator *it, long max, double
 
 void spurdyn_integrator_accept_run(spurdyn_integrator *it, long c, const double *g1, int nevents)
 {
-    for (int k = 0; k < nevents; k++)
+    for (int k = 0; k < nevents; k++) /* a handful: no memcpy call */
         it->g1[k] = g1[k];
     it->g_cached = true;
     it->stats.rhs_evaluations += 4 * c;
     it->stats.steps += c;
     it->i += c;
+}
+
+bool spurdyn_integrator_accept(spurdyn_integrator *it, const double *g0, const double *g1,
+                               int nevents)
+{
+    double frac;
+    if (first_crossing(it->g_cached ? it->g1 : g0, g1, nevents, &frac) >= 0)
+        return false; /* substep() locates it */
+    spurdyn_integrator_accept_run(it, 1, g1, nevents);
+    return true;
 }
 
 spurdyn_status spurdyn_integrator_advance(spurdyn_integrator *it, const spurdyn_ode_system *sys,
