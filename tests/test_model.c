@@ -423,6 +423,49 @@ static void pitting(void)
     ok(db < base, "while the acceleration impulse gets smoother: %.2f -> %.2f m/s^2", base, db);
 }
 
+/* A pulse pit on the grid cache's fast path: the same bits as the general
+ * path over two pinion revolutions, each with one pulse, with the relief's
+ * kinks and tooth changes inside. Both read the cache; the general path
+ * is the one the three RMS integrals take (the state and the first
+ * integral, yddot_1^2, are the same quantities in both). */
+static void pulse_fast_path(void)
+{
+    design d;
+    if (design_make(&d, SETS("defect.enabled=true", "relief.type=tip", "relief.amount_um=10"))) {
+        ok(false, "pitted design");
+        return;
+    }
+    spurdyn_model_info info;
+    spurdyn_model_info_get(d.model, &info);
+    const int N = 256, meshes = 40;
+    double y[2][SPURDYN_STATE_DIM + 3];
+    double *cache = malloc(sizeof(double) * spurdyn_model_cache_size(N));
+    bool fast[2];
+    for (int c = 0; c < 2; c++) {
+        spurdyn_model_run run;
+        spurdyn_model_run_init(&run, d.model, c ? SPURDYN_AUX_RMS1 : SPURDYN_AUX_RMS, 0.0, 0, NULL);
+        spurdyn_model_run_cache(&run, N, cache);
+        spurdyn_ode_system sys;
+        spurdyn_model_system(&run, &sys);
+        fast[c] = sys.rhs != spurdyn_model_rhs;
+        spurdyn_solver_settings s;
+        spurdyn_solver_settings_defaults(&s);
+        spurdyn_integrator *it;
+        spurdyn_integrator_create(&s, sys.dim, &it);
+        memset(y[c], 0, sizeof y[c]);
+        spurdyn_model_static_state(d.model, 0.0, y[c]);
+        spurdyn_integrator_advance(it, &sys, 0.0, meshes * info.mesh_period, (long)N * meshes, y[c],
+                                   NULL, NULL);
+        spurdyn_integrator_destroy(it);
+    }
+    free(cache);
+    ok(!fast[0] && fast[1] && !memcmp(y[0], y[1], sizeof(double) * (SPURDYN_STATE_DIM + 1)),
+       "a pulse pit on the grid cache's fast path: the general path's state and RMS integral, bit "
+       "for bit, after %d mesh periods (two pulses)",
+       meshes);
+    design_free(&d);
+}
+
 static void failures(void)
 {
     design d;
@@ -548,6 +591,7 @@ int main(void)
     homogeneity();
     nonlinearity();
     pitting();
+    pulse_fast_path();
     failures();
     return done_testing();
 }

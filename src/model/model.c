@@ -761,15 +761,15 @@ static inline __attribute__((always_inline)) void harmonics(double *h, double x,
 }
 
 /* The transient's common case, hand-tightened (bench/bench_sim.c): energy
- * stiffness and relief from the grid cache, no eccentricity, no pit, only
- * the RMS quadrature. The same arithmetic as mesh_force_impl, fewer
- * branches and no per-pair record. */
+ * stiffness and relief from the grid cache, no eccentricity, no area pit
+ * (a pulse pit is fine), only the RMS quadrature. The same arithmetic as
+ * mesh_force_impl, fewer branches and no per-pair record. */
 static inline bool fast_case(const spurdyn_model_run *run, const spurdyn_model *m)
 {
     const bool aux_ok =
         run->aux == SPURDYN_AUX_RMS1 || (run->aux == (SPURDYN_AUX_RMS | SPURDYN_AUX_HARMONICS) &&
                                          run->trig && run->integer_harmonics);
-    return aux_ok && run->cache_n && !m->has_ecc && !m->pulse && !m->area &&
+    return aux_ok && run->cache_n && !m->has_ecc && !m->area &&
            m->kview.model == SPURDYN_STIFFNESS_ENERGY;
 }
 
@@ -787,6 +787,14 @@ rhs_fast(spurdyn_model_run *run, const spurdyn_model *m, double t, const double 
     if (!(iq >= 0 && iq <= run->cache_n && fabs(q - iq) < 1e-7))
         return -2; /* off the grid: the general path */
     const double *c = run->cache + (size_t)iq * CACHE_STRIDE * MAX_PAIRS;
+    /* the pulse acts on one pair of the segment (mesh_force_impl adds an
+     * exact 0.0 to the others, which changes no test or sum) */
+    const int pulse_slot = run->seg_pulse_slot;
+    double pulse_force = 0.0;
+    if (pulse_slot >= 0) {
+        double tp = m->pulse_t0 + (double)run->seg_pulse * m->pulse_period;
+        pulse_force = m->pulse_force * pulse_shape(m, t - tp);
+    }
     double F = 0.0, ksum = 0.0;
     int contact = 0;
     for (int j = 0; j < run->seg_pairs; j++, c += CACHE_STRIDE) {
@@ -797,7 +805,9 @@ rhs_fast(spurdyn_model_run *run, const spurdyn_model *m, double t, const double 
         const double g = delta - e;
         ksum += k;
         if (g > 0.0) {
-            const double Fj = k * (g + m->c_over_k * (delta_dot - edot));
+            double Fj = k * (g + m->c_over_k * (delta_dot - edot));
+            if (j == pulse_slot)
+                Fj += pulse_force;
             if (Fj > 0.0) {
                 F += Fj;
                 contact++;
@@ -900,7 +910,7 @@ static __attribute__((noinline)) int rhs_general(spurdyn_model_run *run, double 
 
 bool spurdyn_model_run_fast(const spurdyn_model_run *run)
 {
-    return fast_case(run, run->model);
+    return fast_case(run, run->model) && !run->model->pulse; /* the lanes have no pulse */
 }
 
 void spurdyn_model_lane_get(const spurdyn_model *m, spurdyn_model_lane *o)
