@@ -192,6 +192,52 @@ static void threads(void)
        r[0].design.x[SPURDYN_VAR_AMOUNT] * 1e6, r[0].eval.objective);
 }
 
+/* The three searches (healthy, pitted, the worse of both) with their runs
+ * on 2 threads at once: every result, count, status and the whole history
+ * as three spurdyn_optimizer_run calls in turn on one thread give. */
+static void concurrent_searches(void)
+{
+    spurdyn_optim_result r[2][3];
+    spurdyn_status st[2][3];
+    long nh[2], distinct[2];
+    double *hist[2][2];
+    for (int t = 0; t < 2; t++) {
+        spurdyn_case c = study_case(
+            (const char *const[]){"optimise.vary_length=true", "optimise.length_max_mm=5.6",
+                                  "optimise.global_evaluations=12", "optimise.local_evaluations=6",
+                                  t ? "optimise.threads=2" : "optimise.threads=1", NULL});
+        spurdyn_optimizer *o;
+        spurdyn_optimizer_create(&c, &c.optim, &o, NULL);
+        if (t)
+            spurdyn_optimizer_run_many(o, 3, (const int[]){0, 1, 2}, r[t], st[t]);
+        else
+            for (int k = 0; k < 3; k++)
+                st[t][k] = spurdyn_optimizer_run(o, k, &r[t][k]);
+        const double *obj, *best;
+        nh[t] = spurdyn_optimizer_history(o, &obj, &best);
+        distinct[t] = spurdyn_optimizer_evaluations(o);
+        for (int a = 0; a < 2; a++) {
+            hist[t][a] = malloc(sizeof(double) * (size_t)nh[t]);
+            memcpy(hist[t][a], a ? best : obj, sizeof(double) * (size_t)nh[t]);
+        }
+        spurdyn_optimizer_destroy(o);
+    }
+    bool same = nh[0] == nh[1] && distinct[0] == distinct[1] &&
+                !memcmp(hist[0][0], hist[1][0], sizeof(double) * (size_t)nh[0]) &&
+                !memcmp(hist[0][1], hist[1][1], sizeof(double) * (size_t)nh[0]);
+    for (int k = 0; k < 3; k++)
+        same = same && st[0][k] == st[1][k] && !memcmp(&r[0][k], &r[1][k], sizeof r[0][k]);
+    ok(same,
+       "healthy, pitted and robust searches run at once on 2 threads: the same designs (C_a "
+       "%.4f / %.4f / %.4f um), counts, statuses and %ld-entry history as one after another on "
+       "one thread",
+       r[1][0].design.x[SPURDYN_VAR_AMOUNT] * 1e6, r[1][1].design.x[SPURDYN_VAR_AMOUNT] * 1e6,
+       r[1][2].design.x[SPURDYN_VAR_AMOUNT] * 1e6, nh[1]);
+    for (int t = 0; t < 2; t++)
+        for (int a = 0; a < 2; a++)
+            free(hist[t][a]);
+}
+
 static void constraints(void)
 {
     /* x1 over a range whose ends violate the constraints (pointed tip,
@@ -280,6 +326,7 @@ int main(void)
     form_b();
     many();
     threads();
+    concurrent_searches();
     constraints();
     return done_testing();
 }

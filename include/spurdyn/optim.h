@@ -219,6 +219,17 @@ spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurd
  * algorithm then the local polish from its best (or Ipopt for form (b)). */
 spurdyn_status spurdyn_optimizer_run(spurdyn_optimizer *o, int condition,
                                      spurdyn_optim_result *out);
+/* The searches of conditions cond[0 .. n-1] (n <= 3, each at most once):
+ * out[i] and status[i] are what the i-th of n spurdyn_optimizer_run calls
+ * in that order gives (the same designs, counts, warm starts and history),
+ * but the searches' independent runs (every global stage, every polish
+ * from the classic rule or a start already known) go to the threads at
+ * once (form (b)'s searches go in turn: its gradients use the threads).
+ * Returns SPURDYN_ERR_INVALID_ARG or SPURDYN_ERR_NOMEM, else SPURDYN_OK. */
+spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int *cond,
+                                          spurdyn_optim_result *out, spurdyn_status *status);
+/* Inside the progress callback: the condition of the evaluation reported. */
+int spurdyn_optimizer_progress_condition(const spurdyn_optimizer *o);
 
 /* A scalar function of a point, for spurdyn_ipopt_fd. */
 typedef double (*spurdyn_scalar_fn)(const double *x, void *ctx);

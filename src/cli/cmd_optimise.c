@@ -25,7 +25,6 @@ typedef struct row {
 } row;
 
 typedef struct progress_ctx {
-    const char *stage;
     bool quiet;
     double last;
     const char *unit;
@@ -40,8 +39,9 @@ static void progress(void *ctx, long evaluations, double best, double elapsed)
     if (p->quiet || elapsed - p->last < 0.5)
         return;
     p->last = elapsed;
-    fprintf(stderr, "\rspurdyn optimise [%s]: %ld evaluations, best %.6g %s, %.1f s   ", p->stage,
-            evaluations, best, p->unit, elapsed);
+    static const char *stage[3] = {"healthy", "pitted", "robust"};
+    fprintf(stderr, "\rspurdyn optimise [%s]: %ld evaluations, best %.6g %s, %.1f s   ",
+            stage[spurdyn_optimizer_progress_condition(p->o)], evaluations, best, p->unit, elapsed);
 }
 
 static json_t *design_json(const spurdyn_design *d, const spurdyn_optim_params *p)
@@ -128,24 +128,29 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
     evaluate_both(o, &rows[1]);
 
     const int conds = p->pitted ? 3 : 1;
-    static const char *stage[3] = {"healthy", "pitted", "robust"};
-    for (int c = 0; c < conds && !rc && !cli_interrupted; c++) {
-        pc.stage = stage[c];
-        pc.last = -1;
-        spurdyn_optim_result res;
-        st = spurdyn_optimizer_run(o, c, &res);
+    pc.last = -1;
+    spurdyn_optim_result res[3];
+    spurdyn_status cst[3];
+    st = spurdyn_optimizer_run_many(o, conds, (const int[]){0, 1, 2}, res, cst);
+    if (st) { /* out of memory: nothing to report */
+        rc = cli_fail(opt, study, st, &diag);
+        spurdyn_optimizer_destroy(o);
+        cli_design_free(&d);
+        return rc;
+    }
+    for (int c = 0; c < conds; c++) {
         row *r = &rows[2 + c];
-        snprintf(r->status, sizeof r->status, "%s", res.status);
-        r->evaluations = res.evaluations;
-        r->unconverged = res.unconverged;
-        r->failed = res.failed;
-        if (st) {
+        snprintf(r->status, sizeof r->status, "%s", res[c].status);
+        r->evaluations = res[c].evaluations;
+        r->unconverged = res[c].unconverged;
+        r->failed = res[c].failed;
+        if (cst[c]) {
             r->present = true;
             r->design = base;
             r->healthy.feasible = r->pitted.feasible = false;
             continue;
         }
-        r->design = res.design;
+        r->design = res[c].design;
         evaluate_both(o, r);
     }
     if (!opt->quiet)

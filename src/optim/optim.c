@@ -142,7 +142,9 @@ struct spurdyn_optimizer {
     long evaluations; /* distinct evaluations (cache misses) */
     long hist_n, hist_cap;
     double *hist_obj, *hist_best;
-    double best_so_far;
+    long progress_n;     /* evaluations reported so far */
+    double cond_best[3]; /* the best feasible objective of each condition's current search */
+    int progress_cond;   /* the condition of the evaluation being reported */
     spurdyn_optim_progress progress;
     void *progress_ctx;
     double t_start;
@@ -201,7 +203,6 @@ spurdyn_status spurdyn_optimizer_create(const spurdyn_case *base, const spurdyn_
         o->classic.x[SPURDYN_VAR_LENGTH] = (g.contact_ratio - 1.0) * g.base_pitch;
     }
     spurdyn_mesh_table_destroy(t);
-    o->best_so_far = INFINITY;
     o->t_start = now();
     *out = o;
     return SPURDYN_OK;
@@ -589,7 +590,9 @@ static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, i
         }
     }
     spurdyn_status failed = SPURDYN_OK;
-#pragma omp parallel num_threads(p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1)
+    /* (inside the searches' threads, each runs its own designs) */
+#pragma omp parallel num_threads(                                                                  \
+    p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1 && !omp_in_parallel())
     {
         const int t = omp_get_thread_num(), T = omp_get_num_threads();
         const int lo = nsim * t / T, hi = nsim * (t + 1) / T;
@@ -674,7 +677,12 @@ static void cache_store(spurdyn_optimizer *o, const cache_key *key, const spurdy
 {
 #pragma omp critical(spurdyn_cache)
     {
-        for (int probe = 0; probe < 16; probe++) {
+        bool known = false; /* another thread's search evaluated it too */
+        for (int probe = 0; probe < 16 && !known; probe++) {
+            cache_entry *e = &o->cache[(key->slot + (size_t)probe) % CACHE_SIZE];
+            known = e->used && !memcmp(e->key, key->k, sizeof key->k);
+        }
+        for (int probe = 0; probe < 16 && !known; probe++) {
             cache_entry *e = &o->cache[(key->slot + (size_t)probe) % CACHE_SIZE];
             if (!e->used || probe == 15) {
                 e->used = true;
@@ -683,7 +691,8 @@ static void cache_store(spurdyn_optimizer *o, const cache_key *key, const spurdy
                 break;
             }
         }
-        o->evaluations++;
+        if (!known)
+            o->evaluations++;
     }
 }
 
@@ -738,17 +747,34 @@ spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurd
 
 /* ---- searches -------------------------------------------------------------- */
 
+/* One NLopt run of a search (its global stage, or one local polish from
+ * one start), or the Ipopt run of form (b): what its evaluations found.
+ * The runs of the searches may run at once on the threads; their
+ * objectives are merged into the history in the sequential order after. */
+typedef struct search_run {
+    struct search_ctx *s;
+    nlopt_opt running;
+    double *obj; /* objectives in evaluation order, NaN where infeasible */
+    long n, cap;
+    spurdyn_design best;
+    spurdyn_eval best_eval;
+    bool have_best, ran;
+    long evals, unconverged, failed;
+    char status[96];
+} search_run;
+
+/* The runs of one search, in their sequential order: the global stage, the
+ * polish from its best, from the classic rule, and from the optima of the
+ * other two conditions (warm starts, by condition). */
+enum { RUN_GLOBAL, RUN_FROM_GLOBAL, RUN_CLASSIC, RUN_WARM, NRUNS = RUN_WARM + 2 };
+
 typedef struct search_ctx {
     spurdyn_optimizer *o;
     spurdyn_design d; /* the design being varied (type, shape, fixed values) */
     int cond;         /* 0 healthy, 1 pitted, 2 worse of both */
     int n, idx[SPURDYN_NVARS];
-    spurdyn_design best;
-    spurdyn_eval best_eval;
-    bool have_best;
-    long evals, unconverged, failed;
     double deadline;
-    nlopt_opt running;
+    search_run run[NRUNS];
 } search_ctx;
 
 static void to_design(const search_ctx *s, const double *u, spurdyn_design *d)
@@ -762,39 +788,82 @@ static void to_design(const search_ctx *s, const double *u, spurdyn_design *d)
     }
 }
 
-static void record(spurdyn_optimizer *o, double value, bool feasible)
+/* Appends an evaluation to the run's log and reports progress. */
+static void record(search_run *r, double value, bool feasible)
 {
+    spurdyn_optimizer *o = r->s->o;
+    const int c = r->s->cond;
 #pragma omp critical(spurdyn_history)
     {
-        if (feasible && value < o->best_so_far)
-            o->best_so_far = value;
-        if (o->hist_n == o->hist_cap) {
-            long cap = 2 * o->hist_cap;
-            double *a = realloc(o->hist_obj, sizeof(double) * (size_t)cap);
-            if (a)
-                o->hist_obj = a;
-            double *b = realloc(o->hist_best, sizeof(double) * (size_t)cap);
-            if (b)
-                o->hist_best = b;
-            if (a && b)
-                o->hist_cap = cap;
+        if (r->n == r->cap) {
+            long cap = r->cap ? 2 * r->cap : 256;
+            double *a = realloc(r->obj, sizeof(double) * (size_t)cap);
+            if (a) {
+                r->obj = a;
+                r->cap = cap;
+            }
         }
-        if (o->hist_n < o->hist_cap) {
-            o->hist_obj[o->hist_n] = feasible ? value : (double)NAN;
-            o->hist_best[o->hist_n] = o->best_so_far;
-            o->hist_n++;
-        }
+        if (r->n < r->cap)
+            r->obj[r->n++] = feasible ? value : (double)NAN;
+        if (feasible && value < o->cond_best[c])
+            o->cond_best[c] = value;
+        o->progress_n++;
+        o->progress_cond = c;
         if (o->progress)
-            o->progress(o->progress_ctx, o->hist_n, o->best_so_far, now() - o->t_start);
+            o->progress(o->progress_ctx, o->progress_n, o->cond_best[c], now() - o->t_start);
     }
+}
+
+/* Appends the runs' logs to the history in order; the best so far starts
+ * afresh with each condition, as each search's progress does. */
+static void merge_history(spurdyn_optimizer *o, search_ctx *const *searches, int ns)
+{
+    double best = INFINITY;
+    for (int q = 0; q < ns; q++) {
+        if (q > 0 && searches[q]->cond != searches[q - 1]->cond)
+            best = INFINITY;
+        for (int k = 0; k < NRUNS; k++) {
+            const search_run *r = &searches[q]->run[k];
+            for (long i = 0; i < r->n; i++) {
+                if (o->hist_n == o->hist_cap) {
+                    long cap = 2 * o->hist_cap;
+                    double *a = realloc(o->hist_obj, sizeof(double) * (size_t)cap);
+                    if (a)
+                        o->hist_obj = a;
+                    double *b = realloc(o->hist_best, sizeof(double) * (size_t)cap);
+                    if (b)
+                        o->hist_best = b;
+                    if (!a || !b)
+                        return;
+                    o->hist_cap = cap;
+                }
+                const double v = r->obj[i];
+                if (!isnan(v) && v < best)
+                    best = v;
+                o->hist_obj[o->hist_n] = v;
+                o->hist_best[o->hist_n++] = best;
+            }
+        }
+    }
+}
+
+/* Whether (v, x) comes before the run's best: the smaller objective, ties
+ * to the smaller design vector, so that neither the order in which threads
+ * finish nor the order of the runs can change the answer. */
+static bool better(double v, const spurdyn_design *x, bool have, const spurdyn_eval *best_eval,
+                   const spurdyn_design *best)
+{
+    return !have || v < best_eval->objective ||
+           (v == best_eval->objective && memcmp(x->x, best->x, sizeof x->x) < 0);
 }
 
 /* The condition's objectives of designs d[0 .. m-1] (m <= 128), evaluated
  * together; infeasible designs get a penalty that grows with the distance
  * from the base design, so that the search still moves. */
-static void condition_values(search_ctx *s, const spurdyn_design *d, int m, spurdyn_eval *ev,
+static void condition_values(search_run *r, const spurdyn_design *d, int m, spurdyn_eval *ev,
                              double *value)
 {
+    search_ctx *s = r->s;
     enum { MANY = 128 };
     spurdyn_eval pit[MANY];
     spurdyn_design worse[MANY];
@@ -811,33 +880,29 @@ static void condition_values(search_ctx *s, const spurdyn_design *d, int m, spur
         if (!pit[q].feasible || pit[q].objective > ev[at[q]].objective)
             ev[at[q]] = pit[q];
     for (int e = 0; e < m; e++) {
-        record(s->o, ev[e].objective, ev[e].feasible && isfinite(ev[e].objective));
+        record(r, ev[e].objective, ev[e].feasible && isfinite(ev[e].objective));
 #pragma omp critical(spurdyn_search)
         {
-            s->evals++;
+            r->evals++;
             if (ev[e].feasible && !ev[e].converged)
-                s->unconverged++;
+                r->unconverged++;
             if (!ev[e].feasible || !isfinite(ev[e].objective))
-                s->failed++;
-            /* ties go to the smaller design vector, so that the order in which
-             * threads finish cannot change the answer */
+                r->failed++;
             if (ev[e].feasible && isfinite(ev[e].objective) &&
-                (!s->have_best || ev[e].objective < s->best_eval.objective ||
-                 (ev[e].objective == s->best_eval.objective &&
-                  memcmp(d[e].x, s->best.x, sizeof d[e].x) < 0))) {
-                s->best = d[e];
-                s->best_eval = ev[e];
-                s->have_best = true;
+                better(ev[e].objective, &d[e], r->have_best, &r->best_eval, &r->best)) {
+                r->best = d[e];
+                r->best_eval = ev[e];
+                r->have_best = true;
             }
         }
         value[e] = !ev[e].feasible || !isfinite(ev[e].objective) ? PENALTY : ev[e].objective;
     }
 }
 
-static double condition_value(search_ctx *s, const spurdyn_design *d, spurdyn_eval *ev)
+static double condition_value(search_run *r, const spurdyn_design *d, spurdyn_eval *ev)
 {
     double v;
-    condition_values(s, d, 1, ev, &v);
+    condition_values(r, d, 1, ev, &v);
     return v;
 }
 
@@ -845,13 +910,14 @@ static double nlopt_objective(unsigned n, const double *u, double *grad, void *d
 {
     (void)n;
     (void)grad;
-    search_ctx *s = data;
+    search_run *r = data;
+    search_ctx *s = r->s;
     spurdyn_design d;
     to_design(s, u, &d);
     spurdyn_eval ev;
-    double v = condition_value(s, &d, &ev);
-    if (s->running && ((s->deadline > 0 && now() > s->deadline) || spurdyn_optimizer_stopped(s->o)))
-        nlopt_force_stop(s->running);
+    double v = condition_value(r, &d, &ev);
+    if (r->running && ((s->deadline > 0 && now() > s->deadline) || spurdyn_optimizer_stopped(s->o)))
+        nlopt_force_stop(r->running);
     return v;
 }
 
@@ -887,9 +953,10 @@ static nlopt_algorithm local_alg(spurdyn_local_alg l)
     return NLOPT_LN_BOBYQA;
 }
 
-static void run_nlopt(search_ctx *s, nlopt_algorithm alg, int maxeval, const double *start,
-                      double step, char *status, size_t ssize)
+static void run_nlopt(search_run *r, nlopt_algorithm alg, int maxeval, const double *start,
+                      double step)
 {
+    search_ctx *s = r->s;
     const int n = s->n;
     nlopt_opt opt = nlopt_create(alg, (unsigned)n);
     if (!opt)
@@ -902,7 +969,7 @@ static void run_nlopt(search_ctx *s, nlopt_algorithm alg, int maxeval, const dou
     }
     nlopt_set_lower_bounds(opt, lo);
     nlopt_set_upper_bounds(opt, hi);
-    nlopt_set_min_objective(opt, nlopt_objective, s);
+    nlopt_set_min_objective(opt, nlopt_objective, r);
     nlopt_set_maxeval(opt, maxeval);
     nlopt_set_xtol_abs1(opt, 1e-4);
     if (step > 0)
@@ -915,10 +982,10 @@ static void run_nlopt(search_ctx *s, nlopt_algorithm alg, int maxeval, const dou
         nlopt_set_local_optimizer(opt, local);
     }
     nlopt_srand((unsigned long)s->o->p.seed); /* stochastic algorithms repeat */
-    s->running = opt;
-    nlopt_result r = nlopt_optimize(opt, u, &f);
-    s->running = NULL;
-    snprintf(status, ssize, "%s", nlopt_result_to_string(r));
+    r->running = opt;
+    nlopt_result res = nlopt_optimize(opt, u, &f);
+    r->running = NULL;
+    snprintf(r->status, sizeof r->status, "%s", nlopt_result_to_string(res));
     nlopt_destroy(local);
     nlopt_destroy(opt);
 }
@@ -1047,7 +1114,7 @@ spurdyn_status spurdyn_ipopt_fd(const spurdyn_fd_problem *problem, double *x, do
 
 /* Form (b) in the search's normalised coordinates. */
 typedef struct form_b {
-    search_ctx *s;
+    search_run *r;
     int it_tol;
 } form_b;
 
@@ -1063,7 +1130,7 @@ static void form_b_constraints(const double *u, int n, int m, double *out, void 
 {
     enum { MANY = 128 };
     const form_b *c = ctx;
-    if (m < 1 || m > MANY || spurdyn_optimizer_stopped(c->s->o)) {
+    if (m < 1 || m > MANY || spurdyn_optimizer_stopped(c->r->s->o)) {
         for (int k = 0; k < m; k++)
             out[k] = NAN; /* Ipopt stops on an evaluation error */
         return;
@@ -1073,10 +1140,10 @@ static void form_b_constraints(const double *u, int n, int m, double *out, void 
     double v[MANY];
     memset(d, 0, sizeof(d[0]) * (size_t)m); /* (gcc cannot see to_design fill them) */
     for (int k = 0; k < m; k++)
-        to_design(c->s, u + (size_t)k * (size_t)n, &d[k]);
-    condition_values(c->s, d, m, ev, v);
+        to_design(c->r->s, u + (size_t)k * (size_t)n, &d[k]);
+    condition_values(c->r, d, m, ev, v);
     for (int k = 0; k < m; k++)
-        out[k] = v[k] / c->s->o->p.target - 1.0;
+        out[k] = v[k] / c->r->s->o->p.target - 1.0;
 }
 
 static double form_b_constraint(const double *u, void *ctx)
@@ -1086,10 +1153,11 @@ static double form_b_constraint(const double *u, void *ctx)
     return v;
 }
 
-static void run_ipopt(search_ctx *s, char *status, size_t ssize)
+static void run_ipopt(search_run *r)
 {
+    search_ctx *s = r->s;
     const int n = s->n;
-    form_b c = {.s = s, .it_tol = 0};
+    form_b c = {.r = r, .it_tol = 0};
     double lo[SPURDYN_NVARS], hi[SPURDYN_NVARS], u[SPURDYN_NVARS], f;
     for (int i = 0; i < n; i++) {
         if (s->idx[i] == SPURDYN_VAR_TOLERANCE)
@@ -1111,117 +1179,326 @@ static void run_ipopt(search_ctx *s, char *status, size_t ssize)
                                    .max_iter = iters,
                                    .threads = s->o->p.threads,
                                    .max_seconds = s->o->p.max_seconds};
+    char *status = r->status;
+    const size_t ssize = sizeof r->status;
     spurdyn_ipopt_fd(&fp, u, &f, status, ssize);
     /* the answer of form (b) is Ipopt's final point when it meets the target */
     spurdyn_design d;
     to_design(s, u, &d);
     spurdyn_eval ev;
-    double v = condition_value(s, &d, &ev);
+    double v = condition_value(r, &d, &ev);
     if (ev.feasible && v <= s->o->p.target * (1 + 1e-3)) {
-        s->best = d;
-        s->best_eval = ev;
-        s->have_best = true;
+        r->best = d;
+        r->best_eval = ev;
+        r->have_best = true;
     } else {
-        s->have_best = false;
+        r->have_best = false;
         snprintf(status + strlen(status), ssize - strlen(status), "; target not met");
     }
+}
+
+/* ---- the searches ------------------------------------------------------------
+ * A search (one condition, one relief type and shape) is a global run and
+ * up to four local polishes (from the global best, from the classic rule,
+ * and from the other conditions' optima). Each run depends only on its
+ * start, so the runs of all requested searches are jobs on the threads:
+ * the polish from the global best waits for its global run, a warm start
+ * for the search of that condition to end; the rest start at once. Every
+ * evaluation is deterministic and the cache answers with the same bits,
+ * so each run, each best and the merged history are those of the
+ * sequential order. */
+
+enum { MAX_SEARCHES = 3 * 3 * 2 }; /* conditions x relief types x shapes */
+
+typedef struct search_plan {
+    spurdyn_optimizer *o;
+    int nconds;
+    const int *cond;
+    search_ctx s[MAX_SEARCHES];
+    int ns, first[4];                /* searches of condition i: first[i] .. first[i + 1] - 1 */
+    spurdyn_design warm[3];          /* found[] when the call began */
+    bool have_warm[3], cond_done[3]; /* (by position in cond) */
+    int jobs_left[3];
+    bool started[MAX_SEARCHES][NRUNS], done[MAX_SEARCHES][NRUNS];
+} search_plan;
+
+/* The search's best over its runs (the smallest objective, ties to the
+ * smaller design vector: the running best of the sequential order). */
+static bool search_best(const search_ctx *s, spurdyn_design *d, spurdyn_eval *ev)
+{
+    bool have = false;
+    for (int k = 0; k < NRUNS; k++) {
+        const search_run *r = &s->run[k];
+        if (r->have_best && better(r->best_eval.objective, &r->best, have, ev, d)) {
+            *d = r->best;
+            *ev = r->best_eval;
+            have = true;
+        }
+    }
+    return have;
+}
+
+/* The warm start from condition w for search q, if any (its position in
+ * the call, if the call searches w before q's condition, else found[w] as
+ * it was when the call began). */
+static bool warm_start(const search_plan *pl, int q, int w, spurdyn_design *d)
+{
+    const search_ctx *s = &pl->s[q];
+    const spurdyn_optimizer *o = pl->o;
+    if (w == s->cond)
+        return false;
+    bool have = pl->have_warm[w];
+    const spurdyn_design *f = &pl->warm[w];
+    for (int i = 0; i < pl->nconds && pl->cond[i] != s->cond; i++)
+        if (pl->cond[i] == w) {
+            have = o->have_found[w];
+            f = &o->found[w];
+        }
+    if (!have || f->type != s->d.type || f->shape != s->d.shape)
+        return false;
+    *d = *f;
+    return true;
+}
+
+/* Whether job (q, k) may start: the polish from the global best after its
+ * global run, a warm start after the search of its condition. */
+static bool job_ready(const search_plan *pl, int q, int k)
+{
+    if (k == RUN_FROM_GLOBAL)
+        return pl->done[q][RUN_GLOBAL];
+    if (k >= RUN_WARM) {
+        const int c = pl->s[q].cond;
+        const int w = k - RUN_WARM + (k - RUN_WARM >= c);
+        for (int i = 0; i < pl->nconds && pl->cond[i] != c; i++)
+            if (pl->cond[i] == w)
+                return pl->cond_done[i];
+    }
+    return true;
+}
+
+/* Runs job (q, k). */
+static void run_job(search_plan *pl, int q, int k)
+{
+    search_ctx *s = &pl->s[q];
+    search_run *r = &s->run[k];
+    spurdyn_optimizer *o = pl->o;
+    const spurdyn_optim_params *p = &o->p;
+    if (spurdyn_optimizer_stopped(o))
+        return;
+    if (k == RUN_GLOBAL) {
+        if (p->form == SPURDYN_FORM_MAX_TOLERANCE) {
+            r->ran = true;
+            run_ipopt(r);
+        } else if (p->global != SPURDYN_GLOBAL_NONE && p->global_evaluations > 0) {
+            r->ran = true;
+            run_nlopt(r, global_alg(p->global), p->global_evaluations, NULL, 0.0);
+        }
+        return;
+    }
+    if (p->form == SPURDYN_FORM_MAX_TOLERANCE || p->local == SPURDYN_LOCAL_NONE ||
+        p->local_evaluations <= 0)
+        return;
+    spurdyn_design from = s->d;
+    const search_run *g = &s->run[RUN_GLOBAL];
+    if (k == RUN_FROM_GLOBAL && g->have_best)
+        from = g->best;
+    if (k >= RUN_WARM) {
+        const int w = k - RUN_WARM + (k - RUN_WARM >= s->cond);
+        if (!warm_start(pl, q, w, &from))
+            return;
+    }
+    double start[SPURDYN_NVARS];
+    for (int i = 0; i < s->n; i++) {
+        int v = s->idx[i];
+        double x = from.x[v];
+        if (k == RUN_FROM_GLOBAL && !g->have_best)
+            x = 0.5 * (p->lower[v] + p->upper[v]);
+        if (k == RUN_CLASSIC)
+            x = (v == SPURDYN_VAR_AMOUNT || v == SPURDYN_VAR_LENGTH) ? o->classic.x[v] : s->d.x[v];
+        x = fmin(fmax(x, p->lower[v]), p->upper[v]);
+        start[i] = (x - p->lower[v]) / (p->upper[v] - p->lower[v]);
+    }
+    r->ran = true;
+    run_nlopt(r, local_alg(p->local), p->local_evaluations, start, 0.05);
+}
+
+/* Condition i's result once its searches are done: the best over them
+ * (the first on a tie), their counts and the status of the best one's
+ * global run and first polish. */
+static spurdyn_status finish_condition(search_plan *pl, int i, spurdyn_optim_result *out)
+{
+    spurdyn_optimizer *o = pl->o;
+    memset(out, 0, sizeof *out);
+    out->eval.objective = INFINITY;
+    bool found = false;
+    char status[96] = "no search ran";
+    for (int q = pl->first[i]; q < pl->first[i + 1]; q++) {
+        const search_ctx *s = &pl->s[q];
+        char st[96] = "";
+        for (int k = RUN_GLOBAL; k <= RUN_FROM_GLOBAL; k++)
+            if (s->run[k].ran)
+                snprintf(st + strlen(st), sizeof st - strlen(st), "%s%.40s", st[0] ? " + " : "",
+                         s->run[k].status);
+        for (int k = 0; k < NRUNS; k++) {
+            out->evaluations += s->run[k].evals;
+            out->unconverged += s->run[k].unconverged;
+            out->failed += s->run[k].failed;
+        }
+        spurdyn_design d;
+        spurdyn_eval ev;
+        if (search_best(s, &d, &ev) && (!found || ev.objective < out->eval.objective)) {
+            out->design = d;
+            out->eval = ev;
+            snprintf(status, sizeof status, "%s", st);
+            found = true;
+        } else if (!found) {
+            snprintf(status, sizeof status, "%s", st);
+        }
+    }
+    if (spurdyn_optimizer_stopped(o))
+        snprintf(status, sizeof status, "interrupted");
+    const int c = pl->cond[i];
+    if (found) {
+        o->found[c] = out->design;
+        o->have_found[c] = true;
+    }
+    snprintf(out->status, sizeof out->status, "%s%.70s",
+             found ? "" : "no feasible design: ", status);
+    return found ? SPURDYN_OK : SPURDYN_ERR_NUMERIC;
+}
+
+/* Takes the first job that may start (list order: global runs first, then
+ * each search's polishes), or reports none left (-1) or none ready (0). */
+static int take_job(search_plan *pl, int *q_out, int *k_out)
+{
+    bool left = false;
+    for (int pass = 0; pass < 2; pass++)
+        for (int q = 0; q < pl->ns; q++)
+            for (int k = pass ? RUN_FROM_GLOBAL : RUN_GLOBAL; k < (pass ? NRUNS : 1); k++) {
+                if (pl->started[q][k])
+                    continue;
+                left = true;
+                if (job_ready(pl, q, k)) {
+                    search_ctx *s = &pl->s[q];
+                    bool first = true;
+                    for (int j = 0; j < NRUNS; j++)
+                        first = first && !pl->started[q][j];
+                    if (first && pl->o->p.max_seconds > 0) /* the cap counts from its start */
+                        s->deadline = now() + pl->o->p.max_seconds;
+                    pl->started[q][k] = true;
+                    *q_out = q;
+                    *k_out = k;
+                    return 1;
+                }
+            }
+    return left ? 0 : -1;
+}
+
+static void free_plan(search_plan *pl)
+{
+    for (int q = 0; q < pl->ns; q++)
+        for (int k = 0; k < NRUNS; k++)
+            free(pl->s[q].run[k].obj);
+}
+
+spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int *cond,
+                                          spurdyn_optim_result *out, spurdyn_status *status)
+{
+    if (!o || !out || !status || !cond || n < 1 || n > 3)
+        return SPURDYN_ERR_INVALID_ARG;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j <= i; j++)
+            if (cond[i] < 0 || cond[i] > 2 || (j < i && cond[j] == cond[i]))
+                return SPURDYN_ERR_INVALID_ARG;
+    const spurdyn_optim_params *p = &o->p;
+    search_plan *pl = calloc(1, sizeof *pl);
+    if (!pl)
+        return SPURDYN_ERR_NOMEM;
+    pl->o = o;
+    pl->nconds = n;
+    pl->cond = cond;
+    for (int w = 0; w < 3; w++) {
+        pl->warm[w] = o->found[w];
+        pl->have_warm[w] = o->have_found[w];
+        o->cond_best[w] = INFINITY; /* the progress reports each search's own best */
+    }
+    o->progress_n = o->hist_n;
+    for (int i = 0; i < n; i++) {
+        pl->first[i] = pl->ns;
+        for (int type = SPURDYN_RELIEF_TIP; type <= SPURDYN_RELIEF_TIP_ROOT; type++)
+            for (int shape = SPURDYN_RELIEF_LINEAR; shape <= SPURDYN_RELIEF_PARABOLIC; shape++) {
+                if (!(p->types & (1u << type)) || !(p->shapes & (1u << shape)))
+                    continue;
+                search_ctx *s = &pl->s[pl->ns++];
+                s->o = o;
+                s->cond = cond[i];
+                s->d = o->base_design;
+                s->d.type = (spurdyn_relief_type)type;
+                s->d.shape = (spurdyn_relief_shape)shape;
+                for (int v = 0; v < SPURDYN_NVARS; v++)
+                    if (p->vary[v] && !(v == SPURDYN_VAR_X2 && p->hold_centre_distance))
+                        s->idx[s->n++] = v;
+                for (int k = 0; k < NRUNS; k++)
+                    s->run[k].s = s;
+            }
+        pl->jobs_left[i] = (pl->ns - pl->first[i]) * NRUNS;
+    }
+    pl->first[n] = pl->ns;
+    /* form (b)'s gradients use the threads themselves: its searches go in turn */
+    int threads = p->threads > 0 ? p->threads : 1;
+#ifdef _OPENMP
+    if (p->threads <= 0)
+        threads = omp_get_max_threads();
+#endif
+    if (p->form == SPURDYN_FORM_MAX_TOLERANCE)
+        threads = 1;
+    for (int i = 0; i < n; i++)
+        if (pl->jobs_left[i] == 0) {
+            status[i] = finish_condition(pl, i, &out[i]);
+            pl->cond_done[i] = true;
+        }
+#pragma omp parallel num_threads(threads) if (threads > 1)
+    for (;;) {
+        int q = 0, k = 0, got;
+#pragma omp critical(spurdyn_jobs)
+        got = take_job(pl, &q, &k);
+        if (got < 0)
+            break;
+        if (got == 0) {
+            nanosleep(&(struct timespec){.tv_nsec = 200000}, NULL); /* a job under way */
+            continue;
+        }
+        run_job(pl, q, k);
+#pragma omp critical(spurdyn_jobs)
+        {
+            pl->done[q][k] = true;
+            int i = 0;
+            while (q >= pl->first[i + 1])
+                i++;
+            if (--pl->jobs_left[i] == 0) {
+                status[i] = finish_condition(pl, i, &out[i]);
+                pl->cond_done[i] = true;
+            }
+        }
+    }
+    search_ctx *order[MAX_SEARCHES];
+    for (int q = 0; q < pl->ns; q++)
+        order[q] = &pl->s[q];
+    merge_history(o, order, pl->ns);
+    free_plan(pl);
+    return SPURDYN_OK;
 }
 
 spurdyn_status spurdyn_optimizer_run(spurdyn_optimizer *o, int condition, spurdyn_optim_result *out)
 {
     if (!o || !out || condition < 0 || condition > 2)
         return SPURDYN_ERR_INVALID_ARG;
-    memset(out, 0, sizeof *out);
-    out->eval.objective = INFINITY;
-    o->best_so_far = INFINITY; /* the progress reports each search's own best */
-    const spurdyn_optim_params *p = &o->p;
-    bool found = false;
-    long evals = 0, unconverged = 0, failed = 0;
-    char status[96] = "no search ran";
-    for (int type = SPURDYN_RELIEF_TIP; type <= SPURDYN_RELIEF_TIP_ROOT; type++) {
-        if (!(p->types & (1u << type)))
-            continue;
-        for (int shape = SPURDYN_RELIEF_LINEAR; shape <= SPURDYN_RELIEF_PARABOLIC; shape++) {
-            if (!(p->shapes & (1u << shape)) || spurdyn_optimizer_stopped(o))
-                continue;
-            search_ctx s;
-            memset(&s, 0, sizeof s);
-            s.o = o;
-            s.cond = condition;
-            s.d = o->base_design;
-            s.d.type = (spurdyn_relief_type)type;
-            s.d.shape = (spurdyn_relief_shape)shape;
-            for (int v = 0; v < SPURDYN_NVARS; v++)
-                if (p->vary[v] && !(v == SPURDYN_VAR_X2 && p->hold_centre_distance))
-                    s.idx[s.n++] = v;
-            s.deadline = p->max_seconds > 0 ? now() + p->max_seconds : 0.0;
-            char st[96] = "";
-            if (p->form == SPURDYN_FORM_MAX_TOLERANCE) {
-                run_ipopt(&s, st, sizeof st);
-            } else {
-                if (p->global != SPURDYN_GLOBAL_NONE && p->global_evaluations > 0)
-                    run_nlopt(&s, global_alg(p->global), p->global_evaluations, NULL, 0.0, st,
-                              sizeof st);
-                if (p->local != SPURDYN_LOCAL_NONE && p->local_evaluations > 0) {
-                    /* starts: the global stage's best, the classic rule, and the
-                     * optima of the conditions searched before (warm starts) */
-                    const spurdyn_design first = s.have_best ? s.best : s.d;
-                    spurdyn_design warm[3];
-                    int nwarm = 0;
-                    for (int w = 0; w < 3; w++)
-                        if (o->have_found[w] && w != condition && o->found[w].type == s.d.type &&
-                            o->found[w].shape == s.d.shape)
-                            warm[nwarm++] = o->found[w];
-                    for (int k = 0; k < 2 + nwarm; k++) {
-                        double start[SPURDYN_NVARS];
-                        for (int q = 0; q < s.n; q++) {
-                            int v = s.idx[q];
-                            double x = first.x[v];
-                            if (k == 0 && !s.have_best)
-                                x = 0.5 * (p->lower[v] + p->upper[v]);
-                            if (k == 1)
-                                x = (v == SPURDYN_VAR_AMOUNT || v == SPURDYN_VAR_LENGTH)
-                                        ? o->classic.x[v]
-                                        : s.d.x[v];
-                            if (k >= 2)
-                                x = warm[k - 2].x[v];
-                            x = fmin(fmax(x, p->lower[v]), p->upper[v]);
-                            start[q] = (x - p->lower[v]) / (p->upper[v] - p->lower[v]);
-                        }
-                        char st2[96];
-                        if (spurdyn_optimizer_stopped(o))
-                            break;
-                        run_nlopt(&s, local_alg(p->local), p->local_evaluations, start, 0.05, st2,
-                                  sizeof st2);
-                        if (k == 0)
-                            snprintf(st + strlen(st), sizeof st - strlen(st), "%s%.40s",
-                                     st[0] ? " + " : "", st2);
-                    }
-                }
-            }
-            evals += s.evals;
-            unconverged += s.unconverged;
-            failed += s.failed;
-            if (s.have_best && (!found || s.best_eval.objective < out->eval.objective)) {
-                out->design = s.best;
-                out->eval = s.best_eval;
-                snprintf(status, sizeof status, "%s", st);
-                found = true;
-            } else if (!found) {
-                snprintf(status, sizeof status, "%s", st);
-            }
-        }
-    }
-    if (spurdyn_optimizer_stopped(o))
-        snprintf(status, sizeof status, "interrupted");
-    out->evaluations = evals;
-    out->unconverged = unconverged;
-    out->failed = failed;
-    if (found) {
-        o->found[condition] = out->design;
-        o->have_found[condition] = true;
-    }
-    snprintf(out->status, sizeof out->status, "%s%.70s",
-             found ? "" : "no feasible design: ", status);
-    return found ? SPURDYN_OK : SPURDYN_ERR_NUMERIC;
+    spurdyn_status st;
+    spurdyn_status rc = spurdyn_optimizer_run_many(o, 1, &condition, out, &st);
+    return rc ? rc : st;
+}
+
+int spurdyn_optimizer_progress_condition(const spurdyn_optimizer *o)
+{
+    return o->progress_cond;
 }

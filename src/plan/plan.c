@@ -809,13 +809,16 @@ spurdyn_status spurdyn_point_optimise(const spurdyn_case *c, double *rec,
     spurdyn_optimizer_references(o, &ref[0], &ref[1]);
     for (int i = 0; i < 2; i++)
         fill_row(o, &ref[i], p.pitted, 0, rec + (size_t)i * SPURDYN_TF_COUNT);
-    for (int cond = 0; cond < (p.pitted ? 2 : 1) && !st; cond++) {
-        spurdyn_optim_result res;
-        if ((st = spurdyn_optimizer_run(o, cond, &res))) {
-            snprintf(reason, rs, "%.150s", res.status);
+    const int nc = p.pitted ? 2 : 1;
+    spurdyn_optim_result res[2];
+    spurdyn_status cst[2];
+    st = spurdyn_optimizer_run_many(o, nc, (const int[]){0, 1}, res, cst);
+    for (int cond = 0; cond < nc && !st; cond++) {
+        if ((st = cst[cond])) {
+            snprintf(reason, rs, "%.150s", res[cond].status);
             break;
         }
-        fill_row(o, &res.design, p.pitted, res.evaluations,
+        fill_row(o, &res[cond].design, p.pitted, res[cond].evaluations,
                  rec + (size_t)(SPURDYN_TROW_HEALTHY + cond) * SPURDYN_TF_COUNT);
     }
     if (!st && spurdyn_optimizer_stopped(o)) {
