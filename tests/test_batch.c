@@ -6,8 +6,9 @@
  * stronger than the issue's 1e-12 relative. The designs differ in relief
  * (tip, root, both, parabolic, length), shift, speed (over the main
  * resonance), torque (contact loss, back-flank events), per-tooth profile
- * errors, and include designs the kernel cannot take (pitting,
- * eccentricity, ISO stiffness), which run the scalar path inside the batch;
+ * errors, pulse pits (pinion and gear, two sizes, with relief and errors),
+ * and include designs the kernel cannot take (an area pit, eccentricity,
+ * ISO stiffness), which run the scalar path inside the batch;
  * more designs than lanes, so lanes are refilled; recorded windows; and the
  * callers' groups (Monte Carlo draws, sweep points with spectra and traces)
  * against their one-at-a-time functions. */
@@ -37,6 +38,11 @@ static const char *const *const designs[] = {
     SETS("relief.type=tip", "relief.amount_um=10", "errors.profile_um=6", "errors.seed=11",
          "operation.speed_rpm=3000"),
     SETS("defect.enabled=true"),
+    SETS("defect.enabled=true", "defect.face_width_mm=4", "defect.profile_width_mm=2",
+         "relief.type=tip", "relief.amount_um=10", "operation.speed_rpm=8000"),
+    SETS("defect.enabled=true", "defect.gear=gear", "defect.tooth=5", "errors.profile_um=6",
+         "errors.seed=5"),
+    SETS("defect.enabled=true", "defect.model=area"),
     SETS("errors.eccentricity1_um=5"),
     SETS("mesh.model=iso"),
     SETS("relief.type=tip", "relief.amount_um=10", "operation.torque_Nm=300"),
@@ -91,8 +97,8 @@ static int compare(const char *what, design *d, const spurdyn_sim_settings *s, i
        what, lanes, ND, worst);
     if (spurdyn_batch_lanes(b) > 1)
         ok(bs.vector_steps > bs.lane_steps / 2 && bs.scalar_designs == 3,
-           "%s, %d lanes: %ld of %ld lane steps by the kernel, %ld designs (pit, eccentricity, "
-           "ISO) on the scalar path",
+           "%s, %d lanes: %ld of %ld lane steps by the kernel, %ld designs (area pit, "
+           "eccentricity, ISO) on the scalar path",
            what, lanes, bs.vector_steps, bs.lane_steps, bs.scalar_designs);
     spurdyn_batch_destroy(b);
     return bad;
@@ -233,7 +239,7 @@ static void groups(const design *d0)
     spurdyn_status st_one[NDRAW], st_lanes[NDRAW];
     for (int i = 0; i < NDRAW; i++) {
         tol[i] = (5.0 + i) * 1e-6;
-        pitted[i] = i % 4 == 3; /* a pitted draw runs scalar inside the batch */
+        pitted[i] = i % 4 == 3; /* a pulse pit: in the lanes too */
         seed[i] = 7 + (uint64_t)i;
         rp[i] = rows_lanes[i];
         st_one[i] =

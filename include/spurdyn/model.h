@@ -212,9 +212,12 @@ typedef struct spurdyn_model_lane {
 
 void spurdyn_model_lane_get(const spurdyn_model *m, spurdyn_model_lane *out);
 /* Whether the run's right-hand side takes the fast path on the grid (a
- * grid cache, energy stiffness, no eccentricity or pit, RMS or RMS and
- * integer harmonics): only then can a lane kernel stand in for it. */
+ * grid cache, energy stiffness, no eccentricity or area pit, RMS or RMS
+ * and integer harmonics): only then can a lane kernel stand in for it. */
 bool spurdyn_model_run_fast(const spurdyn_model_run *run);
+/* The pulse pit's force at t while pulse `pulse` (seg_pulse) is under way,
+ * which the defective pair's force adds [N] (for lanes: the same code). */
+double spurdyn_model_pulse_force(const spurdyn_model *m, long pulse, double t);
 /* Row layout of the grid cache (spurdyn_model_run_cache): per row (2N + 1
  * rows) SPURDYN_CACHE_PAIRS slots of SPURDYN_CACHE_STRIDE values: k,
  * dk/ds, then the relief branches (value, slope at E; value, slope at A). */

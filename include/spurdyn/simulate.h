@@ -122,7 +122,7 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
  * arithmetic: each result is bit for bit spurdyn_simulate's. Steps the lane
  * kernel cannot take as one plain step (breakpoints inside, a located event,
  * a stage off the grid) are taken by the scalar code for that lane; designs
- * it cannot take at all (pit, eccentricity, ISO or constant stiffness, the
+ * it cannot take at all (an area pit, eccentricity, ISO or constant stiffness, the
  * energy balance, the adaptive method, a contact ratio of 4 or more) run
  * the scalar path whole. One engine per thread. */
 typedef struct spurdyn_batch spurdyn_batch;

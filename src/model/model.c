@@ -423,6 +423,18 @@ static double pulse_shape(const spurdyn_model *m, double tau)
     return x;
 }
 
+/* The pulse pit's force at t while pulse k is under way. */
+static inline double pulse_force_at(const spurdyn_model *m, long k, double t)
+{
+    double tp = m->pulse_t0 + (double)k * m->pulse_period;
+    return m->pulse_force * pulse_shape(m, t - tp);
+}
+
+double spurdyn_model_pulse_force(const spurdyn_model *m, long pulse, double t)
+{
+    return pulse_force_at(m, pulse, t);
+}
+
 /* The mesh force at (t, y). With detail, every pair's terms are kept for the
  * energy quadratures; without, the compiler drops those stores. */
 static inline __attribute__((always_inline)) void mesh_force_impl(const spurdyn_model_run *run,
@@ -446,10 +458,8 @@ static inline __attribute__((always_inline)) void mesh_force_impl(const spurdyn_
     ev->contact = 0;
     ev->n = run->seg_pairs;
     double pulse_force = 0.0;
-    if (run->seg_pulse_slot >= 0) {
-        double tp = m->pulse_t0 + (double)run->seg_pulse * m->pulse_period;
-        pulse_force = m->pulse_force * pulse_shape(m, t - tp);
-    }
+    if (run->seg_pulse_slot >= 0)
+        pulse_force = pulse_force_at(m, run->seg_pulse, t);
     const double *cached = NULL;
     if (run->cache_n) {
         double q = f * run->cache_n;
@@ -790,11 +800,7 @@ rhs_fast(spurdyn_model_run *run, const spurdyn_model *m, double t, const double 
     /* the pulse acts on one pair of the segment (mesh_force_impl adds an
      * exact 0.0 to the others, which changes no test or sum) */
     const int pulse_slot = run->seg_pulse_slot;
-    double pulse_force = 0.0;
-    if (pulse_slot >= 0) {
-        double tp = m->pulse_t0 + (double)run->seg_pulse * m->pulse_period;
-        pulse_force = m->pulse_force * pulse_shape(m, t - tp);
-    }
+    const double pulse_force = pulse_slot >= 0 ? pulse_force_at(m, run->seg_pulse, t) : 0.0;
     double F = 0.0, ksum = 0.0;
     int contact = 0;
     for (int j = 0; j < run->seg_pairs; j++, c += CACHE_STRIDE) {
@@ -910,7 +916,7 @@ static __attribute__((noinline)) int rhs_general(spurdyn_model_run *run, double 
 
 bool spurdyn_model_run_fast(const spurdyn_model_run *run)
 {
-    return fast_case(run, run->model) && !run->model->pulse; /* the lanes have no pulse */
+    return fast_case(run, run->model);
 }
 
 void spurdyn_model_lane_get(const spurdyn_model *m, spurdyn_model_lane *o)

@@ -204,6 +204,9 @@ static void sync_segment(spurdyn_batch *b, int l)
         p->rw0[q][l] = run->seg_relief[q][0];
         p->rw1[q][l] = run->seg_relief[q][1];
     }
+    p->pulse_slot1[l] = run->seg_pulse_slot + 1;
+    p->pulse_k[l] = run->seg_pulse;
+    p->pulse_model[l] = run->model;
     b->key_cycle[l] = run->seg_cycle;
     b->key_lo[l] = run->seg_lo;
     b->key_hi[l] = run->seg_hi;

@@ -50,6 +50,11 @@ typedef struct lane_pack {
     /* the segment each lane's step lies in */
     lane_vec cycle, pairs;
     double offset[LANE_PAIRS][LANES_MAX], rw0[LANE_PAIRS][LANES_MAX], rw1[LANE_PAIRS][LANES_MAX];
+    /* a pulse pit acting in the segment: its pair's slot + 1 (0: none), the
+     * pulse under way and the lane's model (spurdyn_model_pulse_force) */
+    lane_vec pulse_slot1;
+    long pulse_k[LANES_MAX];
+    const spurdyn_model *pulse_model[LANES_MAX];
     /* the step [ta, tb], h = tb - ta */
     lane_vec ta, tb, h;
     /* a run of plain steps: step j of lane l spans [t0 + j hgrid, t0 + (j + 1) hgrid], the

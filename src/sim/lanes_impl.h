@@ -84,13 +84,31 @@ static inline bool any_lane(vm m)
     return any;
 }
 
-/* The mesh force at y from the cache row: rhs_fast's loop over the pairs
- * (a pair's force counts where g > 0 and it is positive) and the back-flank
- * term. *contact (when contact is not NULL): pairs in drive contact, -1 on
- * the back side. The back-flank term is left out where no lane's DTE is
- * below -B: it would add +0.0 to a force that is never -0.0. */
-static inline vd mesh_force(const consts *c, int jmax, const double *row, const vd *y, vd *contact)
+/* The pulse pit's force at time t of the lanes whose segment has one (the
+ * scalar code's call, lane by lane), into *pf; false if no active lane has. */
+static inline bool pulse_forces(const lane_pack *p, vd t, vd *pf)
 {
+    const vm on = (V(p->pulse_slot1) != 0.0) & (V(p->active) != 0.0);
+    if (!any_lane(on))
+        return false;
+    for (int l = 0; l < LANES; l++)
+        if (on[l])
+            (*pf)[l] = spurdyn_model_pulse_force(p->pulse_model[l], p->pulse_k[l], t[l]);
+    return true;
+}
+
+/* The mesh force at (t, y) from the cache row: rhs_fast's loop over the
+ * pairs (a pair's force, the pulse pit's added on its pair, counts where
+ * g > 0 and it is positive) and the back-flank term. *contact (when
+ * contact is not NULL): pairs in drive contact, -1 on the back side. The
+ * back-flank term is left out where no lane's DTE is below -B: it would add
+ * +0.0 to a force that is never -0.0; so is the pulse where no lane has
+ * one (and the +0.0 it adds to the other pairs changes no test or sum). */
+static inline vd mesh_force(const lane_pack *p, const consts *c, int jmax, const double *row, vd t,
+                            const vd *y, vd *contact)
+{
+    vd pf = splat(0.0);
+    const bool pulse = pulse_forces(p, t, &pf);
     const vd delta = delta_of(c, y, 1, 2, 5, 4);
     const vd delta_dot = delta_of(c, y, 7, 8, 11, 10);
     const vd B = c->backlash;
@@ -106,7 +124,9 @@ static inline vd mesh_force(const consts *c, int jmax, const double *row, const 
         const vm in = splat(j) < c->pairs;
         if (back_side)
             ksum += sel(in, k, splat(0.0));
-        const vd Fj = k * (g + c->c_over_k * (delta_dot - edot));
+        vd Fj = k * (g + c->c_over_k * (delta_dot - edot));
+        if (pulse)
+            Fj += sel(V(p->pulse_slot1) == splat(j + 1), pf, splat(0.0));
         const vm take = in & (g > 0.0) & (Fj > 0.0);
         F += sel(take, Fj, splat(0.0));
         if (contact)
@@ -123,13 +143,13 @@ static inline vd mesh_force(const consts *c, int jmax, const double *row, const 
     return F;
 }
 
-/* dydt from y at a stage time on grid row `row` (grid_row): motion() and
+/* dydt from y at stage time t on grid row `row` (grid_row): motion() and
  * rhs_fast's quadratures. */
-static inline void rhs(const lane_pack *p, const consts *c, int row, const vd *y, vd *dy)
+static inline void rhs(const lane_pack *p, const consts *c, int row, vd t, const vd *y, vd *dy)
 {
     vd contact = splat(0.0);
-    const vd F =
-        mesh_force(c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, p->window ? &contact : NULL);
+    const vd F = mesh_force(p, c, p->jmax, p->cache + (size_t)row * LANE_ROW, t, y,
+                            p->window ? &contact : NULL);
     const vd tw1 = c->kt0 * (y[0] - y[1]) + c->ct0 * (y[6] - y[7]);
     const vd tw2 = c->kt1 * (y[2] - y[3]) + c->ct1 * (y[8] - y[9]);
     for (int i = 0; i < 6; i++)
@@ -182,14 +202,14 @@ static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y
 }
 
 /* spurdyn_model_output_at inside the step's segment: mesh_force_impl on the
- * grid gives rhs_fast's force (the absent eccentricity and pulse add +0.0).
+ * grid gives rhs_fast's force (the absent eccentricity adds +0.0).
  * *off flags lanes whose row is not the grid's. */
 static inline void outputs_at(const lane_pack *p, const consts *c, vd t, const vd *y,
                               lane_outputs *o, vd *off)
 {
     vd contact;
     const int row = grid_row(p, c, t, off);
-    const vd F = mesh_force(c, p->jmax, p->cache + (size_t)row * LANE_ROW, y, &contact);
+    const vd F = mesh_force(p, c, p->jmax, p->cache + (size_t)row * LANE_ROW, t, y, &contact);
     W(o->force) = F;
     W(o->contact) = contact;
     W(o->dte) = delta_of(c, y, 1, 2, 5, 4);
@@ -206,17 +226,18 @@ static inline void rk4(const lane_pack *p, const consts *c, vd ta, vd tb, const 
     const int n = p->dim;
     const vd h = tb - ta;
     vd k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
-    rhs(p, c, grid_row(p, c, ta, off), y, k1);
-    const int mid = grid_row(p, c, ta + 0.5 * h, off); /* stages 2 and 3 */
+    const vd tm = ta + 0.5 * h, te = ta + h;
+    rhs(p, c, grid_row(p, c, ta, off), ta, y, k1);
+    const int mid = grid_row(p, c, tm, off); /* stages 2 and 3 */
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k1[i];
-    rhs(p, c, mid, tmp, k2);
+    rhs(p, c, mid, tm, tmp, k2);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k2[i];
-    rhs(p, c, mid, tmp, k3);
+    rhs(p, c, mid, tm, tmp, k3);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + h * k3[i];
-    rhs(p, c, grid_row(p, c, ta + h, off), tmp, k4);
+    rhs(p, c, grid_row(p, c, te, off), te, tmp, k4);
     const vd h6 = h / 6.0;
     for (int i = 0; i < n; i++)
         out[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
