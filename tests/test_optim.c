@@ -238,6 +238,41 @@ static void concurrent_searches(void)
             free(hist[t][a]);
 }
 
+/* DIRECT-L's pairs simulated ahead (the second point of a division with its
+ * first, in lanes): the same searches, counts and history as without. */
+static void direct_pairs(void)
+{
+    spurdyn_optim_result r[2][3];
+    spurdyn_status st[2][3];
+    long nh[2];
+    double *hist[2];
+    for (int a = 0; a < 2; a++) {
+        spurdyn_case c = study_case(
+            (const char *const[]){"optimise.vary_x1=true", "optimise.vary_length=true",
+                                  "optimise.length_max_mm=5.6", "optimise.global_evaluations=40",
+                                  "optimise.local_evaluations=6", "optimise.threads=1", NULL});
+        c.optim.direct_pairs = a == 1;
+        spurdyn_optimizer *o;
+        spurdyn_optimizer_create(&c, &c.optim, &o, NULL);
+        spurdyn_optimizer_run_many(o, 3, (const int[]){0, 1, 2}, r[a], st[a]);
+        const double *obj, *best;
+        nh[a] = spurdyn_optimizer_history(o, &obj, &best);
+        hist[a] = malloc(sizeof(double) * (size_t)nh[a]);
+        memcpy(hist[a], obj, sizeof(double) * (size_t)nh[a]);
+        spurdyn_optimizer_destroy(o);
+    }
+    bool same = nh[0] == nh[1] && !memcmp(hist[0], hist[1], sizeof(double) * (size_t)nh[0]);
+    for (int k = 0; k < 3; k++)
+        same = same && st[0][k] == st[1][k] && !memcmp(&r[0][k], &r[1][k], sizeof r[0][k]);
+    ok(same,
+       "DIRECT-L's division pairs simulated together: the same three searches (x1 %.4f / %.4f / "
+       "%.4f) and %ld-entry history as one point at a time",
+       r[1][0].design.x[SPURDYN_VAR_X1], r[1][1].design.x[SPURDYN_VAR_X1],
+       r[1][2].design.x[SPURDYN_VAR_X1], nh[1]);
+    free(hist[0]);
+    free(hist[1]);
+}
+
 static void constraints(void)
 {
     /* x1 over a range whose ends violate the constraints (pointed tip,
@@ -327,6 +362,7 @@ int main(void)
     many();
     threads();
     concurrent_searches();
+    direct_pairs();
     constraints();
     return done_testing();
 }

@@ -106,6 +106,8 @@ typedef struct spurdyn_optim_params {
     bool pitted;           /* also search with the study's defect enabled */
     uint64_t seed;         /* base seed of the error draws and stochastic algorithms */
     int threads;           /* 0: OpenMP's default */
+    bool direct_pairs;     /* DIRECT-L: simulate each division's second point with its first
+                              (in lanes; the cache answers it): changes no result; true */
 } spurdyn_optim_params;
 
 void spurdyn_optim_params_defaults(spurdyn_optim_params *p);

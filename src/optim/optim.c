@@ -67,6 +67,7 @@ void spurdyn_optim_params_defaults(spurdyn_optim_params *p)
     p->max_mesh_periods = 4000;
     p->pitted = true;
     p->seed = 1;
+    p->direct_pairs = true;
 }
 
 spurdyn_status spurdyn_optim_params_validate(const spurdyn_optim_params *p,
@@ -412,8 +413,13 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
         idx[nb] = i;
         models[nb++] = cm[i].model;
     }
-    /* one design would not pay for the lanes' set-up */
-    if ((st = spurdyn_batch_create(&cases[0].sim, nb > 1 ? lanes : 1, &b)))
+    /* one design would not pay for the lanes' set-up; up to four take the
+     * 4-lane kernel (where 8 lanes are two 256-bit halves, as on this Zen 4,
+     * a half-empty 8-lane step costs more than a full 4-lane one) */
+    int use = nb > 1 ? lanes : 1;
+    if (use == 0 && nb <= 4)
+        use = 4;
+    if ((st = spurdyn_batch_create(&cases[0].sim, use, &b)))
         goto out;
     spurdyn_batch_simulate(b, (size_t)nb, models, res, NULL, sts);
     for (int k = 0; k < nb; k++) {
@@ -747,6 +753,8 @@ spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurd
 
 /* ---- searches -------------------------------------------------------------- */
 
+enum { MIRRORS = 3 }; /* DIRECT pairs' second points evaluated ahead, at most */
+
 /* One NLopt run of a search (its global stage, or one local polish from
  * one start), or the Ipopt run of form (b): what its evaluations found.
  * The runs of the searches may run at once on the threads; their
@@ -761,6 +769,11 @@ typedef struct search_run {
     bool have_best, ran;
     long evals, unconverged, failed;
     char status[96];
+    bool speculate; /* a DIRECT run: its pairs' second points evaluated with the first */
+    double *pts;    /* the points it asked for (unit coordinates), pcap at most */
+    long npts, pcap;
+    double mirror[MIRRORS * SPURDYN_NVARS]; /* the second points last evaluated ahead */
+    int nmirrors;
 } search_run;
 
 /* The runs of one search, in their sequential order: the global stage, the
@@ -860,10 +873,8 @@ static bool better(double v, const spurdyn_design *x, bool have, const spurdyn_e
 /* The condition's objectives of designs d[0 .. m-1] (m <= 128), evaluated
  * together; infeasible designs get a penalty that grows with the distance
  * from the base design, so that the search still moves. */
-static void condition_values(search_run *r, const spurdyn_design *d, int m, spurdyn_eval *ev,
-                             double *value)
+static void condition_evals(const search_ctx *s, const spurdyn_design *d, int m, spurdyn_eval *ev)
 {
-    search_ctx *s = r->s;
     enum { MANY = 128 };
     spurdyn_eval pit[MANY];
     spurdyn_design worse[MANY];
@@ -879,6 +890,13 @@ static void condition_values(search_run *r, const spurdyn_design *d, int m, spur
     for (int q = 0; q < nw; q++)
         if (!pit[q].feasible || pit[q].objective > ev[at[q]].objective)
             ev[at[q]] = pit[q];
+}
+
+static void condition_values(search_run *r, const spurdyn_design *d, int m, spurdyn_eval *ev,
+                             double *value)
+{
+    search_ctx *s = r->s;
+    condition_evals(s, d, m, ev);
     for (int e = 0; e < m; e++) {
         record(r, ev[e].objective, ev[e].feasible && isfinite(ev[e].objective));
 #pragma omp critical(spurdyn_search)
@@ -906,16 +924,76 @@ static double condition_value(search_run *r, const spurdyn_design *d, spurdyn_ev
     return v;
 }
 
+/* DIRECT (NLopt's cdirect) divides a rectangle of centre c along side i by
+ * evaluating c - w e_i and then c + w e_i, w one of the widths 1/3, 1/9, ...
+ * as it computes them (each the previous times its THIRD). Given the first
+ * of such a pair, the candidates for the second: c is one of the run's
+ * earlier points nearest to u that differ from it in one coordinate only,
+ * by one of those widths (a farther one is the centre of a neighbouring
+ * rectangle; points at the same distance along two sides are told apart
+ * only by the rectangles' widths, which the run does not see, so all are
+ * candidates). Returns how many (at most max) went to mirror[k n + i]. */
+static int direct_mirrors(const search_run *r, int n, const double *u, double *mirror, int max)
+{
+    double best = INFINITY;
+    int m = 0;
+    for (long q = 0; q < r->npts; q++) {
+        const double *c = r->pts + (size_t)q * (size_t)n;
+        int diff = -1, ndiff = 0;
+        for (int i = 0; i < n && ndiff < 2; i++)
+            if (c[i] != u[i]) {
+                diff = i;
+                ndiff++;
+            }
+        if (ndiff != 1 || !(c[diff] > u[diff]) || !(c[diff] - u[diff] <= best))
+            continue;
+        double w = 1.0;
+        for (int k = 0; k < 60; k++) {
+            w *= 0.3333333333333333333333; /* cdirect's THIRD */
+            if (c[diff] - w > u[diff])
+                break; /* smaller widths lie nearer still */
+            if (c[diff] - w != u[diff])
+                continue;
+            if (c[diff] - u[diff] < best) {
+                best = c[diff] - u[diff];
+                m = 0;
+            }
+            if (m < max) {
+                double *x = mirror + (size_t)m++ * (size_t)n;
+                memcpy(x, u, sizeof(double) * (size_t)n);
+                x[diff] = c[diff] + w;
+            }
+            break;
+        }
+    }
+    return m;
+}
+
 static double nlopt_objective(unsigned n, const double *u, double *grad, void *data)
 {
-    (void)n;
     (void)grad;
     search_run *r = data;
     search_ctx *s = r->s;
-    spurdyn_design d;
-    to_design(s, u, &d);
+    spurdyn_design d[1 + MIRRORS];
+    to_design(s, u, &d[0]);
+    /* DIRECT: the pair's second point is simulated with the first (in the
+     * lanes of one batch); the cache answers it when it is asked for */
+    bool second = false;
+    for (int k = 0; k < r->nmirrors; k++)
+        second = second || !memcmp(u, r->mirror + (size_t)k * n, sizeof(double) * n);
+    r->nmirrors = 0;
+    if (r->speculate && !second) {
+        r->nmirrors = direct_mirrors(r, (int)n, u, r->mirror, MIRRORS);
+        for (int k = 0; k < r->nmirrors; k++)
+            to_design(s, r->mirror + (size_t)k * n, &d[1 + k]);
+        spurdyn_eval ev[1 + MIRRORS];
+        if (r->nmirrors)
+            condition_evals(s, d, 1 + r->nmirrors, ev);
+    }
+    if (r->speculate && r->npts < r->pcap)
+        memcpy(r->pts + (size_t)r->npts++ * n, u, sizeof(double) * n);
     spurdyn_eval ev;
-    double v = condition_value(r, &d, &ev);
+    double v = condition_value(r, &d[0], &ev);
     if (r->running && ((s->deadline > 0 && now() > s->deadline) || spurdyn_optimizer_stopped(s->o)))
         nlopt_force_stop(r->running);
     return v;
@@ -1291,7 +1369,15 @@ static void run_job(search_plan *pl, int q, int k)
             run_ipopt(r);
         } else if (p->global != SPURDYN_GLOBAL_NONE && p->global_evaluations > 0) {
             r->ran = true;
+            if (p->global == SPURDYN_GLOBAL_DIRECT_L && p->direct_pairs) {
+                r->pcap = p->global_evaluations;
+                r->pts = malloc(sizeof(double) * (size_t)r->pcap * (size_t)s->n);
+                r->speculate = r->pts != NULL;
+            }
             run_nlopt(r, global_alg(p->global), p->global_evaluations, NULL, 0.0);
+            free(r->pts);
+            r->pts = NULL;
+            r->speculate = false;
         }
         return;
     }
