@@ -199,7 +199,7 @@ static void concurrent_searches(void)
 {
     spurdyn_optim_result r[2][3];
     spurdyn_status st[2][3];
-    long nh[2], distinct[2];
+    long nh[2];
     double *hist[2][2];
     for (int t = 0; t < 2; t++) {
         spurdyn_case c = study_case(
@@ -215,15 +215,13 @@ static void concurrent_searches(void)
                 st[t][k] = spurdyn_optimizer_run(o, k, &r[t][k]);
         const double *obj, *best;
         nh[t] = spurdyn_optimizer_history(o, &obj, &best);
-        distinct[t] = spurdyn_optimizer_evaluations(o);
         for (int a = 0; a < 2; a++) {
             hist[t][a] = malloc(sizeof(double) * (size_t)nh[t]);
             memcpy(hist[t][a], a ? best : obj, sizeof(double) * (size_t)nh[t]);
         }
         spurdyn_optimizer_destroy(o);
     }
-    bool same = nh[0] == nh[1] && distinct[0] == distinct[1] &&
-                !memcmp(hist[0][0], hist[1][0], sizeof(double) * (size_t)nh[0]) &&
+    bool same = nh[0] == nh[1] && !memcmp(hist[0][0], hist[1][0], sizeof(double) * (size_t)nh[0]) &&
                 !memcmp(hist[0][1], hist[1][1], sizeof(double) * (size_t)nh[0]);
     for (int k = 0; k < 3; k++)
         same = same && st[0][k] == st[1][k] && !memcmp(&r[0][k], &r[1][k], sizeof r[0][k]);

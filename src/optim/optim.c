@@ -146,6 +146,7 @@ struct spurdyn_optimizer {
     long progress_n;     /* evaluations reported so far */
     double cond_best[3]; /* the best feasible objective of each condition's current search */
     int progress_cond;   /* the condition of the evaluation being reported */
+    bool twins;          /* the searches under way include the worse of both */
     spurdyn_optim_progress progress;
     void *progress_ctx;
     double t_start;
@@ -553,8 +554,8 @@ static void finish_eval(const spurdyn_optim_params *p, int ndraws, int npts, dou
  * independent simulations, all of them run together, each thread a
  * contiguous share in the lanes of one batch (so the points of a
  * finite-difference gradient fill the lanes as one design's draws do). */
-static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, int m, bool pitted,
-                          spurdyn_eval *out)
+static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, int m,
+                          const bool *pitted, spurdyn_eval *out)
 {
     const spurdyn_optim_params *p = &o->p;
     const int ndraws = p->robust == SPURDYN_ROBUST_NONE ? 1 : p->draws;
@@ -580,7 +581,7 @@ static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, i
     double *rms = val + N;
     int nsim = 0;
     for (int e = 0; e < m; e++) {
-        const spurdyn_case c = case_of(o, &d[e], pitted);
+        const spurdyn_case c = case_of(o, &d[e], pitted[e]);
         for (int i = e * n; i < (e + 1) * n; i++) {
             spurdyn_case ci = c;
             int draw = (i - e * n) / npts, pt = (i - e * n) % npts;
@@ -716,18 +717,18 @@ spurdyn_status spurdyn_optimizer_evaluate(spurdyn_optimizer *o, const spurdyn_de
     return spurdyn_optimizer_evaluate_many(o, d, 1, pitted, out);
 }
 
-spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurdyn_design *d, int m,
-                                               bool pitted, spurdyn_eval *out)
+/* evaluate_many with design e healthy or pitted as pitted[e] says. */
+static void evaluate_mixed(spurdyn_optimizer *o, const spurdyn_design *d, const bool *pitted, int m,
+                           spurdyn_eval *out)
 {
-    enum { MANY = 128 };
-    if (!o || !d || !out || m < 1 || m > MANY)
-        return SPURDYN_ERR_INVALID_ARG;
+    enum { MANY = 2 * 128 };
     cache_key keys[MANY];
     spurdyn_design miss[MANY];
+    bool miss_pitted[MANY];
     spurdyn_eval computed[MANY];
     int at[MANY], from[MANY], nmiss = 0; /* from[e]: the miss that gives out[e], or -1 */
     for (int e = 0; e < m; e++) {
-        keys[e] = key_of(o, &d[e], pitted);
+        keys[e] = key_of(o, &d[e], pitted[e]);
         from[e] = -1;
         if (cache_find(o, &keys[e], &out[e]))
             continue;
@@ -738,16 +739,29 @@ spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurd
         if (from[e] < 0) {
             from[e] = nmiss;
             at[nmiss] = e;
+            miss_pitted[nmiss] = pitted[e];
             miss[nmiss++] = d[e];
         }
     }
     if (nmiss)
-        compute_evals(o, miss, nmiss, pitted, computed);
+        compute_evals(o, miss, nmiss, miss_pitted, computed);
     for (int q = 0; q < nmiss; q++)
         cache_store(o, &keys[at[q]], &computed[q]);
     for (int e = 0; e < m; e++)
         if (from[e] >= 0)
             out[e] = computed[from[e]];
+}
+
+spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurdyn_design *d, int m,
+                                               bool pitted, spurdyn_eval *out)
+{
+    enum { MANY = 128 };
+    if (!o || !d || !out || m < 1 || m > MANY)
+        return SPURDYN_ERR_INVALID_ARG;
+    bool flags[MANY];
+    for (int e = 0; e < m; e++)
+        flags[e] = pitted;
+    evaluate_mixed(o, d, flags, m, out);
     return SPURDYN_OK;
 }
 
@@ -876,20 +890,29 @@ static bool better(double v, const spurdyn_design *x, bool have, const spurdyn_e
 static void condition_evals(const search_ctx *s, const spurdyn_design *d, int m, spurdyn_eval *ev)
 {
     enum { MANY = 128 };
-    spurdyn_eval pit[MANY];
-    spurdyn_design worse[MANY];
-    int at[MANY], nw = 0;
-    spurdyn_optimizer_evaluate_many(s->o, d, m, s->cond == 1, ev);
-    for (int e = 0; s->cond == 2 && e < m; e++)
-        if (ev[e].feasible) {
-            at[nw] = e;
-            worse[nw++] = d[e];
-        }
-    if (nw)
-        spurdyn_optimizer_evaluate_many(s->o, worse, nw, true, pit);
-    for (int q = 0; q < nw; q++)
-        if (!pit[q].feasible || pit[q].objective > ev[at[q]].objective)
-            ev[at[q]] = pit[q];
+    /* design e healthy (slot e) and pitted (slot m + e), simulated together
+     * (in lanes) where both are wanted: the worse of both needs both, and
+     * a pitted search's designs are, when the call also runs the worse of
+     * both, mostly those that search evaluates later (its values are the
+     * pitted ones wherever pitting is the worse); a twin no search asks
+     * for costs a lane */
+    spurdyn_design dd[2 * MANY];
+    bool pitted[2 * MANY];
+    spurdyn_eval both[2 * MANY];
+    const bool twins = s->cond == 2 || (s->cond == 1 && s->o->twins);
+    const int nd = twins ? 2 * m : m;
+    for (int e = 0; e < nd; e++) {
+        dd[e] = d[e % m];
+        pitted[e] = (e < m) == (s->cond == 1);
+    }
+    evaluate_mixed(s->o, dd, pitted, nd, both);
+    for (int e = 0; e < m; e++) {
+        ev[e] = both[e];
+        /* the worse of both: the pitted one where the healthy is feasible */
+        const spurdyn_eval *pit = &both[m + e];
+        if (s->cond == 2 && ev[e].feasible && (!pit->feasible || pit->objective > ev[e].objective))
+            ev[e] = *pit;
+    }
 }
 
 static void condition_values(search_run *r, const spurdyn_design *d, int m, spurdyn_eval *ev,
@@ -1509,6 +1532,9 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
         o->cond_best[w] = INFINITY; /* the progress reports each search's own best */
     }
     o->progress_n = o->hist_n;
+    o->twins = false;
+    for (int i = 0; i < n; i++)
+        o->twins = o->twins || cond[i] == 2;
     for (int i = 0; i < n; i++) {
         pl->first[i] = pl->ns;
         for (int type = SPURDYN_RELIEF_TIP; type <= SPURDYN_RELIEF_TIP_ROOT; type++)
