@@ -145,11 +145,12 @@ static inline vd mesh_force(const lane_pack *p, const consts *c, int jmax, const
 
 /* dydt from y at stage time t on grid row `row` (grid_row): motion() and
  * rhs_fast's quadratures. */
-static inline void rhs(const lane_pack *p, const consts *c, int row, vd t, const vd *y, vd *dy)
+static inline __attribute__((always_inline)) void rhs(const lane_pack *p, const consts *c, int row,
+                                                      vd t, const vd *y, vd *dy, const bool window)
 {
     vd contact = splat(0.0);
     const vd F = mesh_force(p, c, p->jmax, p->cache + (size_t)row * LANE_ROW, t, y,
-                            p->window ? &contact : NULL);
+                            window ? &contact : NULL);
     const vd tw1 = c->kt0 * (y[0] - y[1]) + c->ct0 * (y[6] - y[7]);
     const vd tw2 = c->kt1 * (y[2] - y[3]) + c->ct1 * (y[8] - y[9]);
     for (int i = 0; i < 6; i++)
@@ -163,7 +164,7 @@ static inline void rhs(const lane_pack *p, const consts *c, int row, vd t, const
     dy[10] = a1;
     dy[11] = a2;
     dy[12] = a1 * a1;
-    if (!p->window)
+    if (!window)
         return;
     dy[13] = a2 * a2;
     dy[14] = sel(contact > 0.0, splat(0.0), splat(1.0));
@@ -218,29 +219,41 @@ static inline void outputs_at(const lane_pack *p, const consts *c, vd t, const v
     W(o->accel2) = (-F - c->cb1 * y[11] - c->kb1 * y[5]) / V(p->mass1);
 }
 
-/* One RK4 step over [ta, tb] from y into out (rk4_impl: the stages at ta,
- * ta + h/2 (twice) and ta + h with h = tb - ta). */
-static inline void rk4(const lane_pack *p, const consts *c, vd ta, vd tb, const vd *y, vd *out,
-                       vd *off)
+/* One RK4 step over [ta, tb] of the n components from y into out
+ * (rk4_impl: the stages at ta, ta + h/2 (twice) and ta + h with h = tb -
+ * ta); window: the window's quadratures. */
+static inline __attribute__((always_inline)) void rk4_n(const lane_pack *p, const consts *c, vd ta,
+                                                        vd tb, const vd *y, vd *out, vd *off,
+                                                        const int n, const bool window)
 {
-    const int n = p->dim;
     const vd h = tb - ta;
     vd k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
     const vd tm = ta + 0.5 * h, te = ta + h;
-    rhs(p, c, grid_row(p, c, ta, off), ta, y, k1);
+    rhs(p, c, grid_row(p, c, ta, off), ta, y, k1, window);
     const int mid = grid_row(p, c, tm, off); /* stages 2 and 3 */
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k1[i];
-    rhs(p, c, mid, tm, tmp, k2);
+    rhs(p, c, mid, tm, tmp, k2, window);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + 0.5 * h * k2[i];
-    rhs(p, c, mid, tm, tmp, k3);
+    rhs(p, c, mid, tm, tmp, k3, window);
     for (int i = 0; i < n; i++)
         tmp[i] = y[i] + h * k3[i];
-    rhs(p, c, grid_row(p, c, te, off), te, tmp, k4);
+    rhs(p, c, grid_row(p, c, te, off), te, tmp, k4, window);
     const vd h6 = h / 6.0;
     for (int i = 0; i < n; i++)
         out[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+}
+
+/* The transient's step (13 components, no window) with its size known to
+ * the compiler, or any other. */
+static inline void rk4(const lane_pack *p, const consts *c, vd ta, vd tb, const vd *y, vd *out,
+                       vd *off)
+{
+    if (!p->window && p->dim == SPURDYN_STATE_DIM + 1)
+        rk4_n(p, c, ta, tb, y, out, off, SPURDYN_STATE_DIM + 1, false);
+    else
+        rk4_n(p, c, ta, tb, y, out, off, p->dim, p->window);
 }
 
 static int run(lane_pack *p, int steps)
