@@ -192,10 +192,11 @@ static void threads(void)
        r[0].design.x[SPURDYN_VAR_AMOUNT] * 1e6, r[0].eval.objective);
 }
 
-/* The three searches (healthy, pitted, the worse of both) with their runs
- * on 2 threads at once: every result, count, status and the whole history
- * as three spurdyn_optimizer_run calls in turn on one thread give. */
-static void concurrent_searches(void)
+/* The three searches (healthy, pitted, the worse of both) in the order
+ * `cond` with their runs on 2 threads at once: every result, count, status
+ * and the whole history as three spurdyn_optimizer_run calls in that order
+ * on one thread give (and it ends: no run waits for one that waits for it). */
+static void concurrent_searches(const int *cond)
 {
     spurdyn_optim_result r[2][3];
     spurdyn_status st[2][3];
@@ -209,10 +210,10 @@ static void concurrent_searches(void)
         spurdyn_optimizer *o;
         spurdyn_optimizer_create(&c, &c.optim, &o, NULL);
         if (t)
-            spurdyn_optimizer_run_many(o, 3, (const int[]){0, 1, 2}, r[t], st[t]);
+            spurdyn_optimizer_run_many(o, 3, cond, r[t], st[t]);
         else
             for (int k = 0; k < 3; k++)
-                st[t][k] = spurdyn_optimizer_run(o, k, &r[t][k]);
+                st[t][k] = spurdyn_optimizer_run(o, cond[k], &r[t][k]);
         const double *obj, *best;
         nh[t] = spurdyn_optimizer_history(o, &obj, &best);
         for (int a = 0; a < 2; a++) {
@@ -226,11 +227,12 @@ static void concurrent_searches(void)
     for (int k = 0; k < 3; k++)
         same = same && st[0][k] == st[1][k] && !memcmp(&r[0][k], &r[1][k], sizeof r[0][k]);
     ok(same,
-       "healthy, pitted and robust searches run at once on 2 threads: the same designs (C_a "
-       "%.4f / %.4f / %.4f um), counts, statuses and %ld-entry history as one after another on "
-       "one thread",
-       r[1][0].design.x[SPURDYN_VAR_AMOUNT] * 1e6, r[1][1].design.x[SPURDYN_VAR_AMOUNT] * 1e6,
-       r[1][2].design.x[SPURDYN_VAR_AMOUNT] * 1e6, nh[1]);
+       "conditions %d, %d, %d (0 healthy, 1 pitted, 2 robust) searched at once on 2 threads: the "
+       "same designs (C_a %.4f / %.4f / %.4f um), counts, statuses and %ld-entry history as one "
+       "after another on one thread",
+       cond[0], cond[1], cond[2], r[1][0].design.x[SPURDYN_VAR_AMOUNT] * 1e6,
+       r[1][1].design.x[SPURDYN_VAR_AMOUNT] * 1e6, r[1][2].design.x[SPURDYN_VAR_AMOUNT] * 1e6,
+       nh[1]);
     for (int t = 0; t < 2; t++)
         for (int a = 0; a < 2; a++)
             free(hist[t][a]);
@@ -359,7 +361,8 @@ int main(void)
     form_b();
     many();
     threads();
-    concurrent_searches();
+    concurrent_searches((const int[]){0, 1, 2});
+    concurrent_searches((const int[]){2, 0, 1});
     direct_pairs();
     constraints();
     return done_testing();

@@ -1363,17 +1363,43 @@ static bool warm_start(const search_plan *pl, int q, int w, spurdyn_design *d)
 
 /* Whether job (q, k) may start: the polish from the global best after its
  * global run, a warm start after the search of its condition. */
+static int warm_source(int cond, int k)
+{
+    return k - RUN_WARM + (k - RUN_WARM >= cond);
+}
+
 static bool job_ready(const search_plan *pl, int q, int k)
 {
-    if (k == RUN_FROM_GLOBAL)
-        return pl->done[q][RUN_GLOBAL];
+    const search_ctx *s = &pl->s[q];
+    if (k == RUN_FROM_GLOBAL && !pl->done[q][RUN_GLOBAL])
+        return false;
     if (k >= RUN_WARM) {
-        const int c = pl->s[q].cond;
-        const int w = k - RUN_WARM + (k - RUN_WARM >= c);
-        for (int i = 0; i < pl->nconds && pl->cond[i] != c; i++)
-            if (pl->cond[i] == w)
-                return pl->cond_done[i];
+        const int w = warm_source(s->cond, k);
+        for (int i = 0; i < pl->nconds && pl->cond[i] != s->cond; i++)
+            if (pl->cond[i] == w && !pl->cond_done[i])
+                return false;
     }
+    /* The worse of both takes, design by design, the healthy or the pitted
+     * value, so its runs tend to retrace those of the other two searches
+     * from the same start; run after them, it reads their simulations from
+     * the cache instead of repeating them on the other thread at the same
+     * time. (A matter of speed only: every run gives the same either way.)
+     * Only searches before it in the call: they never wait for it. */
+    if (s->cond == 2)
+        for (int r = 0; r < q && pl->s[r].cond != 2; r++) {
+            const search_ctx *other = &pl->s[r];
+            if (other->d.type != s->d.type || other->d.shape != s->d.shape)
+                continue;
+            int kr = k;
+            if (k >= RUN_WARM) {
+                const int w = warm_source(s->cond, k);
+                if (w == other->cond)
+                    continue; /* the other search has no run from its own optimum */
+                kr = RUN_WARM + (w > other->cond ? w - 1 : w);
+            }
+            if (!pl->done[r][kr])
+                return false;
+        }
     return true;
 }
 
@@ -1412,8 +1438,7 @@ static void run_job(search_plan *pl, int q, int k)
     if (k == RUN_FROM_GLOBAL && g->have_best)
         from = g->best;
     if (k >= RUN_WARM) {
-        const int w = k - RUN_WARM + (k - RUN_WARM >= s->cond);
-        if (!warm_start(pl, q, w, &from))
+        if (!warm_start(pl, q, warm_source(s->cond, k), &from))
             return;
     }
     double start[SPURDYN_NVARS];
