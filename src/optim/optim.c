@@ -1361,13 +1361,15 @@ static bool warm_start(const search_plan *pl, int q, int w, spurdyn_design *d)
     return true;
 }
 
-/* Whether job (q, k) may start: the polish from the global best after its
- * global run, a warm start after the search of its condition. */
+/* The condition whose optimum warm-start run k of a search of condition
+ * cond starts from (the other two, in order). */
 static int warm_source(int cond, int k)
 {
     return k - RUN_WARM + (k - RUN_WARM >= cond);
 }
 
+/* Whether job (q, k) may start: the polish from the global best after its
+ * global run, a warm start after the search of its condition. */
 static bool job_ready(const search_plan *pl, int q, int k)
 {
     const search_ctx *s = &pl->s[q];
@@ -1386,9 +1388,9 @@ static bool job_ready(const search_plan *pl, int q, int k)
      * time. (A matter of speed only: every run gives the same either way.)
      * Only searches before it in the call: they never wait for it. */
     if (s->cond == 2)
-        for (int r = 0; r < q && pl->s[r].cond != 2; r++) {
+        for (int r = 0; r < q; r++) {
             const search_ctx *other = &pl->s[r];
-            if (other->d.type != s->d.type || other->d.shape != s->d.shape)
+            if (other->cond == 2 || other->d.type != s->d.type || other->d.shape != s->d.shape)
                 continue;
             int kr = k;
             if (k >= RUN_WARM) {
