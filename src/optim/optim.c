@@ -1535,6 +1535,7 @@ static void free_plan(search_plan *pl)
     for (int q = 0; q < pl->ns; q++)
         for (int k = 0; k < NRUNS; k++)
             free(pl->s[q].run[k].obj);
+    free(pl);
 }
 
 spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int *cond,
