@@ -843,14 +843,14 @@ static void record(search_run *r, double value, bool feasible)
 
 /* Appends the runs' logs to the history in order; the best so far starts
  * afresh with each condition, as each search's progress does. */
-static void merge_history(spurdyn_optimizer *o, search_ctx *const *searches, int ns)
+static void merge_history(spurdyn_optimizer *o, const search_ctx *searches, int ns)
 {
     double best = INFINITY;
     for (int q = 0; q < ns; q++) {
-        if (q > 0 && searches[q]->cond != searches[q - 1]->cond)
+        if (q > 0 && searches[q].cond != searches[q - 1].cond)
             best = INFINITY;
         for (int k = 0; k < NRUNS; k++) {
-            const search_run *r = &searches[q]->run[k];
+            const search_run *r = &searches[q].run[k];
             for (long i = 0; i < r->n; i++) {
                 if (o->hist_n == o->hist_cap) {
                     long cap = 2 * o->hist_cap;
@@ -1543,10 +1543,13 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
 {
     if (!o || !out || !status || !cond || n < 1 || n > 3)
         return SPURDYN_ERR_INVALID_ARG;
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j <= i; j++)
-            if (cond[i] < 0 || cond[i] > 2 || (j < i && cond[j] == cond[i]))
+    for (int i = 0; i < n; i++) {
+        if (cond[i] < 0 || cond[i] > 2)
+            return SPURDYN_ERR_INVALID_ARG;
+        for (int j = 0; j < i; j++)
+            if (cond[j] == cond[i])
                 return SPURDYN_ERR_INVALID_ARG;
+    }
     const spurdyn_optim_params *p = &o->p;
     search_plan *pl = calloc(1, sizeof *pl);
     if (!pl)
@@ -1621,10 +1624,7 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
             }
         }
     }
-    search_ctx *order[MAX_SEARCHES];
-    for (int q = 0; q < pl->ns; q++)
-        order[q] = &pl->s[q];
-    merge_history(o, order, pl->ns);
+    merge_history(o, pl->s, pl->ns);
     free_plan(pl);
     return SPURDYN_OK;
 }
