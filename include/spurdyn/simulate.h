@@ -127,10 +127,16 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
  * the scalar path whole. One engine per thread. */
 typedef struct spurdyn_batch spurdyn_batch;
 
-/* lanes: 0 = the widest kernel this machine runs (8 with AVX-512, else 4),
- * 4 or 8 (SPURDYN_ERR_UNSUPPORTED if the machine lacks the vector unit), or
- * 1 = the scalar path only (the reference). */
+/* lanes: 0 = spurdyn_batch_auto_lanes(8), 4 or 8 (SPURDYN_ERR_UNSUPPORTED if
+ * the machine lacks the vector unit; 4 without AVX2 is the portable kernel),
+ * or 1 = the scalar path only (the reference). */
 spurdyn_status spurdyn_batch_create(const spurdyn_sim_settings *s, int lanes, spurdyn_batch **out);
+/* The lanes for a batch of `designs` on this machine: 8 with AVX-512, 4
+ * with AVX2 or for up to four designs (a half-empty 8-lane step costs more
+ * than a 4-lane one), and 1 (the scalar path) without AVX2: the portable
+ * kernel is slower than the scalar path there (measured on this Zen 4 with
+ * it forced: 2.7x slower for one design, 1.16x faster for four). */
+int spurdyn_batch_auto_lanes(size_t designs);
 void spurdyn_batch_destroy(spurdyn_batch *b);
 int spurdyn_batch_lanes(const spurdyn_batch *b);
 const char *spurdyn_batch_kernel(const spurdyn_batch *b); /* "scalar", "avx2", ... */

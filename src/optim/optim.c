@@ -414,12 +414,10 @@ spurdyn_status spurdyn_cases_simulate(const spurdyn_case *cases, int n, int lane
         idx[nb] = i;
         models[nb++] = cm[i].model;
     }
-    /* one design would not pay for the lanes' set-up; up to four take the
-     * 4-lane kernel (where 8 lanes are two 256-bit halves, as on this Zen 4,
-     * a half-empty 8-lane step costs more than a full 4-lane one) */
-    int use = nb > 1 ? lanes : 1;
-    if (use == 0 && nb <= 4)
-        use = 4;
+    /* one design on the scalar path: in the 4-lane kernel it was 9 % faster
+     * for a design near the optimum but not over a search's designs (the
+     * three-variable bench, one thread: 2.74-2.82 s scalar, 2.89-2.97 s) */
+    const int use = nb == 1 ? 1 : lanes == 0 ? spurdyn_batch_auto_lanes((size_t)nb) : lanes;
     if ((st = spurdyn_batch_create(&cases[0].sim, use, &b)))
         goto out;
     spurdyn_batch_simulate(b, (size_t)nb, models, res, NULL, sts);

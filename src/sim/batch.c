@@ -32,13 +32,26 @@ struct spurdyn_batch {
     const spurdyn_model *lane_rows[LANES_MAX];
 };
 
+int spurdyn_batch_auto_lanes(size_t designs)
+{
+#if defined(__x86_64__) && defined(SPURDYN_HAVE_X86_LANES)
+    __builtin_cpu_init();
+    if (!__builtin_cpu_supports("avx2"))
+        return 1;
+    return designs > 4 && __builtin_cpu_supports("avx512f") ? 8 : 4;
+#else
+    (void)designs;
+    return 1;
+#endif
+}
+
 static const lane_kernel *pick_kernel(int lanes)
 {
 #if defined(__x86_64__) && defined(SPURDYN_HAVE_X86_LANES)
     __builtin_cpu_init();
     const bool avx512 = __builtin_cpu_supports("avx512f");
     const bool avx2 = __builtin_cpu_supports("avx2");
-    if (lanes == 8 || (lanes == 0 && avx512))
+    if (lanes == 8)
         return avx512 ? spurdyn_lanes_avx512() : NULL;
     if (avx2)
         return spurdyn_lanes_avx2();
@@ -65,6 +78,8 @@ spurdyn_status spurdyn_batch_create(const spurdyn_sim_settings *s, int lanes, sp
         return SPURDYN_ERR_NOMEM;
     b->s = *s;
     b->lanes = 1;
+    if (lanes == 0)
+        lanes = spurdyn_batch_auto_lanes(LANES_MAX);
     const bool lane_settings = s->solver.method == SPURDYN_SOLVER_RK4 && !s->energy &&
                                s->steps_per_mesh <= BATCH_MAX_STEPS_PER_MESH;
     if (lanes != 1 && lane_settings) {

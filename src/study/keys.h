@@ -174,8 +174,8 @@ extern const char *const spurdyn_choices_window[];
       "measure over whole pinion revolutions, or over one steady period when no time series is "   \
       "kept (exact for a periodic response)")                                                      \
     X(SOLVER_LANES, "solver", "lanes", CHOICE, "", 0, 0, "auto", spurdyn_choices_lanes,            \
-      "designs stepped together in vector lanes (draws, sweeps): auto (8 with AVX-512, else 4), "  \
-      "scalar, 4 or 8; results are the same bit for bit")                                          \
+      "designs stepped together in vector lanes: auto (8 with AVX-512, 4 with AVX2, else "         \
+      "scalar), scalar, 4 or 8; results are the same bit for bit")                                 \
     X(SIG_REVS, "signal", "revolutions", INT, "", 1, 1000, "8", NULL,                              \
       "pinion revolutions recorded for spectra and indicators (spectrum command)")                 \
     X(SIG_SEGMENT, "signal", "segment", INT, "", 64, 1048576, "2048", NULL,                        \
