@@ -319,6 +319,17 @@ int main(void)
        "with the energy balance the engine is the scalar path");
     spurdyn_batch_destroy(b);
     ok(spurdyn_batch_create(&a, 3, &b) == SPURDYN_ERR_INVALID_ARG, "3 lanes are refused");
+    /* auto: the widest vector kernel, 4 lanes for up to four designs, the
+     * scalar path where only the portable kernel exists */
+    const int a1 = spurdyn_batch_auto_lanes(1), a4 = spurdyn_batch_auto_lanes(4),
+              a8 = spurdyn_batch_auto_lanes(8);
+    bool auto_ok =
+        spurdyn_batch_create(&d[0].c.sim, 0, &b) == SPURDYN_OK && spurdyn_batch_lanes(b) == a8;
+    ok(auto_ok && (a1 == 1 || a1 == 4) && a4 == a1 && (a8 == a1 || (a1 == 4 && a8 == 8)) &&
+           (a1 == 1 || strcmp(spurdyn_batch_kernel(b), "spurdyn_lanes_generic") != 0),
+       "auto lanes: %d for up to four designs, %d for more (%s), never the portable kernel", a1, a8,
+       auto_ok ? spurdyn_batch_kernel(b) : "-");
+    spurdyn_batch_destroy(b);
     for (int i = 0; i < ND; i++)
         design_free(&d[i]);
     return done_testing();
