@@ -682,13 +682,13 @@ static void cache_store(spurdyn_optimizer *o, const cache_key *key, const spurdy
 {
 #pragma omp critical(spurdyn_cache)
     {
+        /* entries are never removed, so a key stored before lies ahead of
+         * the first free slot of its probe sequence */
         bool known = false; /* another thread's search evaluated it too */
-        for (int probe = 0; probe < 16 && !known; probe++) {
+        for (int probe = 0; probe < 16; probe++) {
             cache_entry *e = &o->cache[(key->slot + (size_t)probe) % CACHE_SIZE];
-            known = e->used && !memcmp(e->key, key->k, sizeof key->k);
-        }
-        for (int probe = 0; probe < 16 && !known; probe++) {
-            cache_entry *e = &o->cache[(key->slot + (size_t)probe) % CACHE_SIZE];
+            if ((known = e->used && !memcmp(e->key, key->k, sizeof key->k)))
+                break;
             if (!e->used || probe == 15) {
                 e->used = true;
                 memcpy(e->key, key->k, sizeof key->k);
@@ -1337,22 +1337,28 @@ static bool search_best(const search_ctx *s, spurdyn_design *d, spurdyn_eval *ev
     return have;
 }
 
-/* The warm start from condition w for search q, if any (its position in
- * the call, if the call searches w before q's condition, else found[w] as
- * it was when the call began). */
+/* Condition w's position in the call if the call searches it before
+ * condition c, else -1. */
+static int searched_before(const search_plan *pl, int w, int c)
+{
+    for (int i = 0; i < pl->nconds && pl->cond[i] != c; i++)
+        if (pl->cond[i] == w)
+            return i;
+    return -1;
+}
+
+/* The warm start from condition w for search q, if any (its optimum found
+ * by this call, if the call searches w before q's condition, else found[w]
+ * as it was when the call began). */
 static bool warm_start(const search_plan *pl, int q, int w, spurdyn_design *d)
 {
     const search_ctx *s = &pl->s[q];
     const spurdyn_optimizer *o = pl->o;
     if (w == s->cond)
         return false;
-    bool have = pl->have_warm[w];
-    const spurdyn_design *f = &pl->warm[w];
-    for (int i = 0; i < pl->nconds && pl->cond[i] != s->cond; i++)
-        if (pl->cond[i] == w) {
-            have = o->have_found[w];
-            f = &o->found[w];
-        }
+    const bool now_found = searched_before(pl, w, s->cond) >= 0;
+    const bool have = now_found ? o->have_found[w] : pl->have_warm[w];
+    const spurdyn_design *f = now_found ? &o->found[w] : &pl->warm[w];
     if (!have || f->type != s->d.type || f->shape != s->d.shape)
         return false;
     *d = *f;
@@ -1360,10 +1366,15 @@ static bool warm_start(const search_plan *pl, int q, int w, spurdyn_design *d)
 }
 
 /* The condition whose optimum warm-start run k of a search of condition
- * cond starts from (the other two, in order). */
+ * cond starts from (the other two, in order), and the inverse. */
 static int warm_source(int cond, int k)
 {
     return k - RUN_WARM + (k - RUN_WARM >= cond);
+}
+
+static int warm_run(int cond, int w)
+{
+    return RUN_WARM + w - (w > cond);
 }
 
 /* Whether job (q, k) may start: the polish from the global best after its
@@ -1374,10 +1385,9 @@ static bool job_ready(const search_plan *pl, int q, int k)
     if (k == RUN_FROM_GLOBAL && !pl->done[q][RUN_GLOBAL])
         return false;
     if (k >= RUN_WARM) {
-        const int w = warm_source(s->cond, k);
-        for (int i = 0; i < pl->nconds && pl->cond[i] != s->cond; i++)
-            if (pl->cond[i] == w && !pl->cond_done[i])
-                return false;
+        const int i = searched_before(pl, warm_source(s->cond, k), s->cond);
+        if (i >= 0 && !pl->cond_done[i])
+            return false;
     }
     /* The worse of both takes, design by design, the healthy or the pitted
      * value, so its runs tend to retrace those of the other two searches
@@ -1395,7 +1405,7 @@ static bool job_ready(const search_plan *pl, int q, int k)
                 const int w = warm_source(s->cond, k);
                 if (w == other->cond)
                     continue; /* the other search has no run from its own optimum */
-                kr = RUN_WARM + (w > other->cond ? w - 1 : w);
+                kr = warm_run(other->cond, w);
             }
             if (!pl->done[r][kr])
                 return false;
