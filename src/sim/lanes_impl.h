@@ -229,15 +229,17 @@ static inline __attribute__((always_inline)) void rk4_n(const lane_pack *p, cons
     const vd h = tb - ta;
     vd k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
     const vd tm = ta + 0.5 * h, te = ta + h;
+    /* the stage states' quadratures (components 12 on) are never read */
+    const int ns = SPURDYN_STATE_DIM;
     rhs(p, c, grid_row(p, c, ta, off), ta, y, k1, window);
     const int mid = grid_row(p, c, tm, off); /* stages 2 and 3 */
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < ns; i++)
         tmp[i] = y[i] + 0.5 * h * k1[i];
     rhs(p, c, mid, tm, tmp, k2, window);
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < ns; i++)
         tmp[i] = y[i] + 0.5 * h * k2[i];
     rhs(p, c, mid, tm, tmp, k3, window);
-    for (int i = 0; i < n; i++)
+    for (int i = 0; i < ns; i++)
         tmp[i] = y[i] + h * k3[i];
     rhs(p, c, grid_row(p, c, te, off), te, tmp, k4, window);
     const vd h6 = h / 6.0;
