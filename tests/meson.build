@@ -5,7 +5,7 @@ unit_tests = ['geometry', 'mesh', 'contact', 'study', 'model', 'signal', 'nonlin
   'optim', 'tolerance', 'plan', 'shooting', 'batch']
 foreach t : unit_tests
   exe = executable('test_' + t, 'test_' + t + '.c',
-    dependencies : [spurdyn_dep],
+    dependencies : [spurdyn_dep, dependency('threads')],
     include_directories : include_directories('../src/mesh'))
   test(t, exe, protocol : 'tap', suite : 'unit', timeout : 300)
 endforeach

@@ -1,6 +1,7 @@
 /* The optimiser: brute-force agreement, Ipopt on an analytic problem and on
  * form (b), thread independence, constraints. */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -353,6 +354,61 @@ static void operating_points(void)
     spurdyn_optimizer_destroy(o);
 }
 
+/* A search and form (b) on a thread with a small stack: musl libc's default
+ * thread stack, 128 KiB (the evaluation path once kept 160 KB of per-draw
+ * sums and 80 KB of design lists on the stack, and crashed here). */
+typedef struct stack_job {
+    int formb;
+    spurdyn_optim_result r[3];
+    spurdyn_status st[3];
+} stack_job;
+
+static void *stack_run(void *arg)
+{
+    stack_job *j = arg;
+    spurdyn_case c =
+        j->formb ? study_case((const char *const[]){
+                       "optimise.form=max_tolerance", "optimise.vary_tolerance=true",
+                       "optimise.tolerance_max_um=20", "optimise.amount_min_um=8",
+                       "optimise.amount_max_um=20", "optimise.robust=quantile", "optimise.draws=4",
+                       "errors.variation=1", "optimise.target=60", "optimise.pitted=false",
+                       "optimise.local_evaluations=6", "optimise.threads=1", NULL})
+                 : study_case((const char *const[]){
+                       "optimise.vary_length=true", "optimise.length_max_mm=5.6",
+                       "optimise.global_evaluations=12", "optimise.local_evaluations=6",
+                       "optimise.threads=1", NULL});
+    spurdyn_optimizer *o;
+    spurdyn_optimizer_create(&c, &c.optim, &o, NULL);
+    memset(j->r, 0, sizeof j->r);
+    spurdyn_optimizer_run_many(o, j->formb ? 1 : 3, (const int[]){0, 1, 2}, j->r, j->st);
+    spurdyn_optimizer_destroy(o);
+    return NULL;
+}
+
+static void small_stack(void)
+{
+    for (int formb = 0; formb < 2; formb++) {
+        stack_job main_job = {.formb = formb}, small = {.formb = formb};
+        stack_run(&main_job);
+        pthread_attr_t a;
+        pthread_t t;
+        pthread_attr_init(&a);
+        pthread_attr_setstacksize(&a, 128 * 1024);
+        const bool ran = !pthread_create(&t, &a, stack_run, &small) && !pthread_join(t, NULL);
+        pthread_attr_destroy(&a);
+        const int n = formb ? 1 : 3;
+        bool same = ran;
+        for (int k = 0; k < n; k++)
+            same = same && small.st[k] == main_job.st[k] &&
+                   !memcmp(&small.r[k], &main_job.r[k], sizeof small.r[k]);
+        ok(same,
+           "%s on a thread with a 128 KiB stack: the same result (C_a %.4f um, objective %.4f) "
+           "as on the main thread",
+           formb ? "form (b), Ipopt, 4 draws" : "the three searches",
+           small.r[0].design.x[SPURDYN_VAR_AMOUNT] * 1e6, small.r[0].eval.objective);
+    }
+}
+
 int main(void)
 {
     operating_points();
@@ -364,6 +420,7 @@ int main(void)
     concurrent_searches((const int[]){0, 1, 2});
     concurrent_searches((const int[]){2, 0, 1});
     direct_pairs();
+    small_stack();
     constraints();
     return done_testing();
 }

@@ -511,6 +511,14 @@ static double aggregate(const spurdyn_optim_params *p, double *v, int n)
     return m;
 }
 
+/* An evaluation that could not be made. */
+static spurdyn_eval out_of_memory(void)
+{
+    spurdyn_eval e = {.objective = INFINITY};
+    snprintf(e.reason, sizeof e.reason, "out of memory");
+    return e;
+}
+
 /* The evaluation of design d from its n = draws x operating points
  * simulations (val, rms: their values; why: the reason of the first that
  * failed or did not converge, "" if none). */
@@ -528,17 +536,25 @@ static void finish_eval(const spurdyn_optim_params *p, int ndraws, int npts, dou
     double wsum = 0.0;
     for (int k = 0; k < npts; k++)
         wsum += p->npoints > 0 ? p->point_weight[k] : 1.0;
-    double per_draw[2][10000];
+    double *per_draw = malloc(sizeof(double) * 2 * (size_t)ndraws); /* value, RMS */
+    if (!per_draw) {
+        out->feasible = false;
+        out->objective = INFINITY;
+        snprintf(out->reason, sizeof out->reason, "out of memory");
+        return;
+    }
+    double *rms_draw = per_draw + ndraws;
     for (int dr = 0; dr < ndraws; dr++) {
-        per_draw[0][dr] = per_draw[1][dr] = 0.0;
+        per_draw[dr] = rms_draw[dr] = 0.0;
         for (int k = 0; k < npts; k++) {
             double w = (p->npoints > 0 ? p->point_weight[k] : 1.0) / wsum;
-            per_draw[0][dr] += w * val[dr * npts + k];
-            per_draw[1][dr] += w * rms[dr * npts + k];
+            per_draw[dr] += w * val[dr * npts + k];
+            rms_draw[dr] += w * rms[dr * npts + k];
         }
     }
-    out->objective = aggregate(p, per_draw[0], ndraws);
-    double rms_agg = aggregate(p, per_draw[1], ndraws);
+    out->objective = aggregate(p, per_draw, ndraws);
+    double rms_agg = aggregate(p, rms_draw, ndraws);
+    free(per_draw);
     if (p->max_rms > 0.0 && rms_agg > p->max_rms) {
         out->feasible = false;
         snprintf(out->reason, sizeof out->reason,
@@ -569,11 +585,8 @@ static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, i
     int *slot = malloc(sizeof *slot * (size_t)N);
     if (!val || !cs || !res || !sts || !pre_why || !sim_why || !slot) {
         free(cs), free(res), free(sts), free(pre_why), free(sim_why), free(slot), free(val);
-        for (int e = 0; e < m; e++) {
-            memset(&out[e], 0, sizeof out[e]);
-            out[e].objective = INFINITY;
-            snprintf(out[e].reason, sizeof out[e].reason, "out of memory");
-        }
+        for (int e = 0; e < m; e++)
+            out[e] = out_of_memory();
         return;
     }
     double *rms = val + N;
@@ -719,12 +732,18 @@ spurdyn_status spurdyn_optimizer_evaluate(spurdyn_optimizer *o, const spurdyn_de
 static void evaluate_mixed(spurdyn_optimizer *o, const spurdyn_design *d, const bool *pitted, int m,
                            spurdyn_eval *out)
 {
-    enum { MANY = 2 * 128 };
-    cache_key keys[MANY];
-    spurdyn_design miss[MANY];
-    bool miss_pitted[MANY];
-    spurdyn_eval computed[MANY];
-    int at[MANY], from[MANY], nmiss = 0; /* from[e]: the miss that gives out[e], or -1 */
+    /* on the heap: the searches' threads may have small stacks */
+    cache_key *keys = malloc(sizeof *keys * (size_t)m);
+    spurdyn_design *miss = malloc(sizeof *miss * (size_t)m);
+    bool *miss_pitted = malloc(sizeof *miss_pitted * (size_t)m);
+    spurdyn_eval *computed = malloc(sizeof *computed * (size_t)m);
+    int *at = malloc(sizeof *at * 2 * (size_t)m), *from = at + m, nmiss = 0;
+    /* from[e]: the miss that gives out[e], or -1 */
+    if (!keys || !miss || !miss_pitted || !computed || !at) {
+        for (int e = 0; e < m; e++)
+            out[e] = out_of_memory();
+        goto out;
+    }
     for (int e = 0; e < m; e++) {
         keys[e] = key_of(o, &d[e], pitted[e]);
         from[e] = -1;
@@ -748,6 +767,12 @@ static void evaluate_mixed(spurdyn_optimizer *o, const spurdyn_design *d, const 
     for (int e = 0; e < m; e++)
         if (from[e] >= 0)
             out[e] = computed[from[e]];
+out:
+    free(keys);
+    free(miss);
+    free(miss_pitted);
+    free(computed);
+    free(at);
 }
 
 spurdyn_status spurdyn_optimizer_evaluate_many(spurdyn_optimizer *o, const spurdyn_design *d, int m,
@@ -887,18 +912,22 @@ static bool better(double v, const spurdyn_design *x, bool have, const spurdyn_e
  * from the base design, so that the search still moves. */
 static void condition_evals(const search_ctx *s, const spurdyn_design *d, int m, spurdyn_eval *ev)
 {
-    enum { MANY = 128 };
     /* design e healthy (slot e) and pitted (slot m + e), simulated together
      * (in lanes) where both are wanted: the worse of both needs both, and
      * a pitted search's designs are, when the call also runs the worse of
      * both, mostly those that search evaluates later (its values are the
      * pitted ones wherever pitting is the worse); a twin no search asks
      * for costs a lane */
-    spurdyn_design dd[2 * MANY];
-    bool pitted[2 * MANY];
-    spurdyn_eval both[2 * MANY];
     const bool twins = s->cond == 2 || (s->cond == 1 && s->o->twins);
     const int nd = twins ? 2 * m : m;
+    spurdyn_design *dd = malloc(sizeof *dd * (size_t)nd);
+    bool *pitted = malloc(sizeof *pitted * (size_t)nd);
+    spurdyn_eval *both = malloc(sizeof *both * (size_t)nd);
+    if (!dd || !pitted || !both) {
+        for (int e = 0; e < m; e++)
+            ev[e] = out_of_memory();
+        goto out;
+    }
     for (int e = 0; e < nd; e++) {
         dd[e] = d[e % m];
         pitted[e] = (e < m) == (s->cond == 1);
@@ -906,11 +935,17 @@ static void condition_evals(const search_ctx *s, const spurdyn_design *d, int m,
     evaluate_mixed(s->o, dd, pitted, nd, both);
     for (int e = 0; e < m; e++) {
         ev[e] = both[e];
+        if (s->cond != 2)
+            continue;
         /* the worse of both: the pitted one where the healthy is feasible */
         const spurdyn_eval *pit = &both[m + e];
-        if (s->cond == 2 && ev[e].feasible && (!pit->feasible || pit->objective > ev[e].objective))
+        if (ev[e].feasible && (!pit->feasible || pit->objective > ev[e].objective))
             ev[e] = *pit;
     }
+out:
+    free(dd);
+    free(pitted);
+    free(both);
 }
 
 static void condition_values(search_run *r, const spurdyn_design *d, int m, spurdyn_eval *ev,
@@ -1092,12 +1127,15 @@ static void run_nlopt(search_run *r, nlopt_algorithm alg, int maxeval, const dou
 /* ---- Ipopt with finite-difference gradients ------------------------------- */
 
 /* Central differences of fn at x: the 2n points (x + h e_i, x - h e_i, ...)
- * at once through fn_points when given, else one by one on the threads. */
-static void fd_gradient(const spurdyn_fd_problem *p, spurdyn_scalar_fn fn,
+ * at once through fn_points when given, else one by one on the threads.
+ * False if out of memory. */
+static bool fd_gradient(const spurdyn_fd_problem *p, spurdyn_scalar_fn fn,
                         spurdyn_points_fn fn_points, const double *x, double *grad)
 {
     const int n = p->n;
-    double u[2 * 64 * 64], v[2 * 64];
+    double *u = malloc(sizeof(double) * 2 * (size_t)n * ((size_t)n + 1)), *v = u + 2 * n * n;
+    if (!u)
+        return false;
     for (int k = 0; k < 2 * n; k++) {
         double *uk = u + (size_t)k * (size_t)n;
         memcpy(uk, x, sizeof(double) * (size_t)n);
@@ -1112,6 +1150,8 @@ static void fd_gradient(const spurdyn_fd_problem *p, spurdyn_scalar_fn fn,
     }
     for (int i = 0; i < n; i++)
         grad[i] = (v[2 * i] - v[2 * i + 1]) / (2.0 * p->fd_step);
+    free(u);
+    return true;
 }
 
 static Bool ip_f(Index n, Number *x, Bool new_x, Number *obj, UserDataPtr data)
@@ -1128,8 +1168,7 @@ static Bool ip_grad_f(Index n, Number *x, Bool new_x, Number *g, UserDataPtr dat
     (void)n;
     (void)new_x;
     const spurdyn_fd_problem *p = data;
-    fd_gradient(p, p->f, p->f_points, x, g);
-    return TRUE;
+    return fd_gradient(p, p->f, p->f_points, x, g) ? TRUE : FALSE;
 }
 
 static Bool ip_g(Index n, Number *x, Bool new_x, Index m, Number *g, UserDataPtr data)
@@ -1156,8 +1195,7 @@ static Bool ip_jac_g(Index n, Number *x, Bool new_x, Index m, Index nele, Index 
         }
         return TRUE;
     }
-    fd_gradient(p, p->g, p->g_points, x, values);
-    return TRUE;
+    return fd_gradient(p, p->g, p->g_points, x, values) ? TRUE : FALSE;
 }
 
 static Bool ip_h(Index n, Number *x, Bool new_x, Number obj_factor, Index m, Number *lambda,
@@ -1234,15 +1272,19 @@ static void form_b_constraints(const double *u, int n, int m, double *out, void 
             out[k] = NAN; /* Ipopt stops on an evaluation error */
         return;
     }
-    spurdyn_design d[MANY];
-    spurdyn_eval ev[MANY];
-    double v[MANY];
-    memset(d, 0, sizeof(d[0]) * (size_t)m); /* (gcc cannot see to_design fill them) */
+    spurdyn_design *d = calloc((size_t)m, sizeof *d);
+    spurdyn_eval *ev = malloc(sizeof *ev * (size_t)m);
+    double *v = malloc(sizeof *v * (size_t)m);
+    if (d && ev && v) {
+        for (int k = 0; k < m; k++)
+            to_design(c->r->s, u + (size_t)k * (size_t)n, &d[k]);
+        condition_values(c->r, d, m, ev, v);
+    }
     for (int k = 0; k < m; k++)
-        to_design(c->r->s, u + (size_t)k * (size_t)n, &d[k]);
-    condition_values(c->r, d, m, ev, v);
-    for (int k = 0; k < m; k++)
-        out[k] = v[k] / c->r->s->o->p.target - 1.0;
+        out[k] = d && ev && v ? v[k] / c->r->s->o->p.target - 1.0 : (double)NAN;
+    free(d);
+    free(ev);
+    free(v);
 }
 
 static double form_b_constraint(const double *u, void *ctx)
