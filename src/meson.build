@@ -16,6 +16,7 @@ spurdyn_sources = files(
   'signal/signal.c',
   'nonlinear/nonlinear.c',
   'optim/optim.c',
+  'optim/schedule.c',
   'studies/tolerance.c',
   'plan/plan.c',
 )

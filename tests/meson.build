@@ -6,7 +6,7 @@ unit_tests = ['geometry', 'mesh', 'contact', 'study', 'model', 'signal', 'nonlin
 foreach t : unit_tests
   exe = executable('test_' + t, 'test_' + t + '.c',
     dependencies : [spurdyn_dep, dependency('threads')],
-    include_directories : include_directories('../src/mesh'))
+    include_directories : include_directories('../src/mesh', '../src/optim'))
   test(t, exe, protocol : 'tap', suite : 'unit', timeout : 300)
 endforeach
 

@@ -1,11 +1,13 @@
 /* The optimiser: brute-force agreement, Ipopt on an analytic problem and on
- * form (b), thread independence, constraints. */
+ * form (b), thread independence, the runs' schedule, small thread stacks,
+ * constraints. */
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "design.h"
+#include "schedule.h" /* src/optim: the order the runs start in */
 #include "spurdyn/optim.h"
 #include "tap.h"
 
@@ -354,6 +356,95 @@ static void operating_points(void)
     spurdyn_optimizer_destroy(o);
 }
 
+/* The schedule's rules (schedule.h), independent of timing: every run of
+ * the searches of a call starts only once what its start is taken from is
+ * final, and the call never stalls, for every order of the three
+ * conditions, one or two relief kinds and any order in which runs end
+ * (2 and 3 workers, runs ending in a pseudo-random order, 50 orders each). */
+static bool warm_source_final(const optim_jobs *j, int q, int k)
+{
+    /* warm run k starts from the optimum of the (k - RUN_WARM)-th of the
+     * other two conditions; final once every search of it has ended, if
+     * the call searches it before this one (else it is the one known
+     * before the call) */
+    const int c = j->cond_of[q];
+    const int others[3][2] = {{1, 2}, {0, 2}, {0, 1}};
+    const int w = others[c][k - RUN_WARM];
+    for (int i = 0; i < j->nconds && j->cond[i] != c; i++)
+        if (j->cond[i] == w)
+            for (int r = j->first[i]; r < j->first[i + 1]; r++)
+                for (int m = 0; m < NRUNS; m++)
+                    if (!j->done[r][m])
+                        return false;
+    return true;
+}
+
+static void schedule_rules(void)
+{
+    const int orders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    unsigned long rng = 12345;
+    int schedules = 0, early = 0, stalled = 0, unfinished = 0;
+    for (int o = 0; o < 6; o++)
+        for (int kinds = 1; kinds <= 2; kinds++)
+            for (int workers = 2; workers <= 3; workers++)
+                for (int rep = 0; rep < 50; rep++, schedules++) {
+                    optim_jobs j;
+                    optim_jobs_init(&j, 3, orders[o]);
+                    for (int i = 0; i < 3; i++)
+                        for (int kind = 0; kind < kinds; kind++)
+                            optim_jobs_add(&j, i, kind);
+                    int run_q[3], run_k[3], nrun = 0, ended = 0;
+                    for (;;) {
+                        int q, k, got = 1;
+                        bool first;
+                        while (nrun < workers && (got = optim_jobs_take(&j, &q, &k, &first)) > 0) {
+                            if ((k == RUN_FROM_GLOBAL && !j.done[q][RUN_GLOBAL]) ||
+                                (k >= RUN_WARM && !warm_source_final(&j, q, k)))
+                                early++;
+                            run_q[nrun] = q;
+                            run_k[nrun++] = k;
+                        }
+                        if (nrun == 0) {
+                            stalled += got == 0; /* runs left, none ready, none under way */
+                            break;
+                        }
+                        rng = rng * 6364136223846793005ul + 1442695040888963407ul;
+                        const int e = (int)((rng >> 33) % (unsigned long)nrun);
+                        optim_jobs_finish(&j, run_q[e], run_k[e]);
+                        ended++;
+                        run_q[e] = run_q[--nrun];
+                        run_k[e] = run_k[nrun];
+                    }
+                    unfinished += ended != j.ns * NRUNS || !j.cond_done[0] || !j.cond_done[1] ||
+                                  !j.cond_done[2];
+                }
+    ok(early == 0 && stalled == 0 && unfinished == 0,
+       "the schedule over %d interleavings (6 condition orders, 1-2 relief kinds, 2-3 workers): "
+       "%d runs started before their start was final, %d stalls, %d calls left unfinished",
+       schedules, early, stalled, unfinished);
+    /* the worse of both waits for the same runs of the searches before it
+     * (a matter of speed), and the first search's runs never wait for it */
+    optim_jobs j;
+    optim_jobs_init(&j, 3, (const int[]){0, 1, 2});
+    for (int i = 0; i < 3; i++)
+        optim_jobs_add(&j, i, 0);
+    const bool before = !optim_jobs_ready(&j, 2, RUN_GLOBAL) &&
+                        optim_jobs_ready(&j, 0, RUN_GLOBAL) && optim_jobs_ready(&j, 1, RUN_CLASSIC);
+    optim_jobs_init(&j, 3, (const int[]){2, 0, 1});
+    for (int i = 0; i < 3; i++)
+        optim_jobs_add(&j, i, 0);
+    ok(before && optim_jobs_ready(&j, 0, RUN_GLOBAL) && optim_jobs_ready(&j, 1, RUN_GLOBAL),
+       "the worse of both's global run waits for the healthy and pitted ones searched before "
+       "it, and starts at once when it is searched first");
+    bool inverse = true;
+    for (int c = 0; c < 3; c++)
+        for (int k = RUN_WARM; k < NRUNS; k++)
+            inverse = inverse && optim_jobs_warm_source(c, k) != c &&
+                      optim_jobs_warm_run(c, optim_jobs_warm_source(c, k)) == k;
+    ok(inverse, "each condition's two warm runs start from the other two conditions, and "
+                "optim_jobs_warm_run inverts optim_jobs_warm_source");
+}
+
 /* A search and form (b) on a thread with a small stack: musl libc's default
  * thread stack, 128 KiB (the evaluation path once kept 160 KB of per-draw
  * sums and 80 KB of design lists on the stack, and crashed here). */
@@ -417,6 +508,7 @@ int main(void)
     form_b();
     many();
     threads();
+    schedule_rules(); /* before the searches, which stall if the rules do */
     concurrent_searches((const int[]){0, 1, 2});
     concurrent_searches((const int[]){2, 0, 1});
     direct_pairs();

@@ -12,6 +12,7 @@
 #include <omp.h>
 #endif
 
+#include "schedule.h"
 #include "spurdyn/simulate.h"
 #include "spurdyn/study.h"
 
@@ -813,11 +814,9 @@ typedef struct search_run {
     int nmirrors;
 } search_run;
 
-/* The runs of one search, in their sequential order: the global stage, the
- * polish from its best, from the classic rule, and from the optima of the
- * other two conditions (warm starts, by condition). */
-enum { RUN_GLOBAL, RUN_FROM_GLOBAL, RUN_CLASSIC, RUN_WARM, NRUNS = RUN_WARM + 2 };
-
+/* The runs of one search are in their sequential order (schedule.h): the
+ * global stage, the polish from its best, from the classic rule, and from
+ * the optima of the other two conditions. */
 typedef struct search_ctx {
     spurdyn_optimizer *o;
     spurdyn_design d; /* the design being varied (type, shape, fixed values) */
@@ -1339,28 +1338,17 @@ static void run_ipopt(search_run *r)
 }
 
 /* ---- the searches ------------------------------------------------------------
- * A search (one condition, one relief type and shape) is a global run and
- * up to four local polishes (from the global best, from the classic rule,
- * and from the other conditions' optima). Each run depends only on its
- * start, so the runs of all requested searches are jobs on the threads:
- * the polish from the global best waits for its global run, a warm start
- * for the search of that condition to end; the rest start at once. Every
- * evaluation is deterministic and the cache answers with the same bits,
- * so each run, each best and the merged history are those of the
- * sequential order. */
-
-enum { MAX_SEARCHES = 3 * 3 * 2 }; /* conditions x relief types x shapes */
+ * The runs of all requested searches are jobs on the threads, started in
+ * the order schedule.h allows. Every evaluation is deterministic and the
+ * cache answers with the same bits, so each run, each best and the merged
+ * history are those of the sequential order. */
 
 typedef struct search_plan {
     spurdyn_optimizer *o;
-    int nconds;
-    const int *cond;
-    search_ctx s[MAX_SEARCHES];
-    int ns, first[4];                /* searches of condition i: first[i] .. first[i + 1] - 1 */
-    spurdyn_design warm[3];          /* found[] when the call began */
-    bool have_warm[3], cond_done[3]; /* (by position in cond) */
-    int jobs_left[3];
-    bool started[MAX_SEARCHES][NRUNS], done[MAX_SEARCHES][NRUNS];
+    optim_jobs jobs;
+    search_ctx s[MAX_SEARCHES]; /* jobs.ns of them */
+    spurdyn_design warm[3];     /* found[] when the call began */
+    bool have_warm[3];
 } search_plan;
 
 /* The search's best over its runs (the smallest objective, ties to the
@@ -1379,16 +1367,6 @@ static bool search_best(const search_ctx *s, spurdyn_design *d, spurdyn_eval *ev
     return have;
 }
 
-/* Condition w's position in the call if the call searches it before
- * condition c, else -1. */
-static int searched_before(const search_plan *pl, int w, int c)
-{
-    for (int i = 0; i < pl->nconds && pl->cond[i] != c; i++)
-        if (pl->cond[i] == w)
-            return i;
-    return -1;
-}
-
 /* The warm start from condition w for search q, if any (its optimum found
  * by this call, if the call searches w before q's condition, else found[w]
  * as it was when the call began). */
@@ -1398,60 +1376,12 @@ static bool warm_start(const search_plan *pl, int q, int w, spurdyn_design *d)
     const spurdyn_optimizer *o = pl->o;
     if (w == s->cond)
         return false;
-    const bool now_found = searched_before(pl, w, s->cond) >= 0;
+    const bool now_found = optim_jobs_searched_before(&pl->jobs, w, s->cond) >= 0;
     const bool have = now_found ? o->have_found[w] : pl->have_warm[w];
     const spurdyn_design *f = now_found ? &o->found[w] : &pl->warm[w];
     if (!have || f->type != s->d.type || f->shape != s->d.shape)
         return false;
     *d = *f;
-    return true;
-}
-
-/* The condition whose optimum warm-start run k of a search of condition
- * cond starts from (the other two, in order), and the inverse. */
-static int warm_source(int cond, int k)
-{
-    return k - RUN_WARM + (k - RUN_WARM >= cond);
-}
-
-static int warm_run(int cond, int w)
-{
-    return RUN_WARM + w - (w > cond);
-}
-
-/* Whether job (q, k) may start: the polish from the global best after its
- * global run, a warm start after the search of its condition. */
-static bool job_ready(const search_plan *pl, int q, int k)
-{
-    const search_ctx *s = &pl->s[q];
-    if (k == RUN_FROM_GLOBAL && !pl->done[q][RUN_GLOBAL])
-        return false;
-    if (k >= RUN_WARM) {
-        const int i = searched_before(pl, warm_source(s->cond, k), s->cond);
-        if (i >= 0 && !pl->cond_done[i])
-            return false;
-    }
-    /* The worse of both takes, design by design, the healthy or the pitted
-     * value, so its runs tend to retrace those of the other two searches
-     * from the same start; run after them, it reads their simulations from
-     * the cache instead of repeating them on the other thread at the same
-     * time. (A matter of speed only: every run gives the same either way.)
-     * Only searches before it in the call: they never wait for it. */
-    if (s->cond == 2)
-        for (int r = 0; r < q; r++) {
-            const search_ctx *other = &pl->s[r];
-            if (other->cond == 2 || other->d.type != s->d.type || other->d.shape != s->d.shape)
-                continue;
-            int kr = k;
-            if (k >= RUN_WARM) {
-                const int w = warm_source(s->cond, k);
-                if (w == other->cond)
-                    continue; /* the other search has no run from its own optimum */
-                kr = warm_run(other->cond, w);
-            }
-            if (!pl->done[r][kr])
-                return false;
-        }
     return true;
 }
 
@@ -1490,7 +1420,7 @@ static void run_job(search_plan *pl, int q, int k)
     if (k == RUN_FROM_GLOBAL && g->have_best)
         from = g->best;
     if (k >= RUN_WARM) {
-        if (!warm_start(pl, q, warm_source(s->cond, k), &from))
+        if (!warm_start(pl, q, optim_jobs_warm_source(s->cond, k), &from))
             return;
     }
     double start[SPURDYN_NVARS];
@@ -1518,7 +1448,7 @@ static spurdyn_status finish_condition(search_plan *pl, int i, spurdyn_optim_res
     out->eval.objective = INFINITY;
     bool found = false;
     char status[96] = "no search ran";
-    for (int q = pl->first[i]; q < pl->first[i + 1]; q++) {
+    for (int q = pl->jobs.first[i]; q < pl->jobs.first[i + 1]; q++) {
         const search_ctx *s = &pl->s[q];
         char st[96] = "";
         for (int k = RUN_GLOBAL; k <= RUN_FROM_GLOBAL; k++)
@@ -1543,7 +1473,7 @@ static spurdyn_status finish_condition(search_plan *pl, int i, spurdyn_optim_res
     }
     if (spurdyn_optimizer_stopped(o))
         snprintf(status, sizeof status, "interrupted");
-    const int c = pl->cond[i];
+    const int c = pl->jobs.cond[i];
     if (found) {
         o->found[c] = out->design;
         o->have_found[c] = true;
@@ -1553,36 +1483,9 @@ static spurdyn_status finish_condition(search_plan *pl, int i, spurdyn_optim_res
     return found ? SPURDYN_OK : SPURDYN_ERR_NUMERIC;
 }
 
-/* Takes the first job that may start (list order: global runs first, then
- * each search's polishes), or reports none left (-1) or none ready (0). */
-static int take_job(search_plan *pl, int *q_out, int *k_out)
-{
-    bool left = false;
-    for (int pass = 0; pass < 2; pass++)
-        for (int q = 0; q < pl->ns; q++)
-            for (int k = pass ? RUN_FROM_GLOBAL : RUN_GLOBAL; k < (pass ? NRUNS : 1); k++) {
-                if (pl->started[q][k])
-                    continue;
-                left = true;
-                if (job_ready(pl, q, k)) {
-                    search_ctx *s = &pl->s[q];
-                    bool first = true;
-                    for (int j = 0; j < NRUNS; j++)
-                        first = first && !pl->started[q][j];
-                    if (first && pl->o->p.max_seconds > 0) /* the cap counts from its start */
-                        s->deadline = now() + pl->o->p.max_seconds;
-                    pl->started[q][k] = true;
-                    *q_out = q;
-                    *k_out = k;
-                    return 1;
-                }
-            }
-    return left ? 0 : -1;
-}
-
 static void free_plan(search_plan *pl)
 {
-    for (int q = 0; q < pl->ns; q++)
+    for (int q = 0; q < pl->jobs.ns; q++)
         for (int k = 0; k < NRUNS; k++)
             free(pl->s[q].run[k].obj);
     free(pl);
@@ -1605,8 +1508,7 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
     if (!pl)
         return SPURDYN_ERR_NOMEM;
     pl->o = o;
-    pl->nconds = n;
-    pl->cond = cond;
+    optim_jobs_init(&pl->jobs, n, cond);
     for (int w = 0; w < 3; w++) {
         pl->warm[w] = o->found[w];
         pl->have_warm[w] = o->have_found[w];
@@ -1617,12 +1519,12 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
     for (int i = 0; i < n; i++)
         o->twins = o->twins || cond[i] == 2;
     for (int i = 0; i < n; i++) {
-        pl->first[i] = pl->ns;
         for (int type = SPURDYN_RELIEF_TIP; type <= SPURDYN_RELIEF_TIP_ROOT; type++)
             for (int shape = SPURDYN_RELIEF_LINEAR; shape <= SPURDYN_RELIEF_PARABOLIC; shape++) {
                 if (!(p->types & (1u << type)) || !(p->shapes & (1u << shape)))
                     continue;
-                search_ctx *s = &pl->s[pl->ns++];
+                search_ctx *s = &pl->s[pl->jobs.ns];
+                optim_jobs_add(&pl->jobs, i, 2 * type + shape);
                 s->o = o;
                 s->cond = cond[i];
                 s->d = o->base_design;
@@ -1634,9 +1536,7 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
                 for (int k = 0; k < NRUNS; k++)
                     s->run[k].s = s;
             }
-        pl->jobs_left[i] = (pl->ns - pl->first[i]) * NRUNS;
     }
-    pl->first[n] = pl->ns;
     /* form (b)'s gradients use the threads themselves: its searches go in turn */
     int threads = p->threads > 0 ? p->threads : 1;
 #ifdef _OPENMP
@@ -1646,15 +1546,20 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
     if (p->form == SPURDYN_FORM_MAX_TOLERANCE)
         threads = 1;
     for (int i = 0; i < n; i++)
-        if (pl->jobs_left[i] == 0) {
+        if (pl->jobs.jobs_left[i] == 0) {
             status[i] = finish_condition(pl, i, &out[i]);
-            pl->cond_done[i] = true;
+            pl->jobs.cond_done[i] = true;
         }
 #pragma omp parallel num_threads(threads) if (threads > 1)
     for (;;) {
         int q = 0, k = 0, got;
+        bool first = false;
 #pragma omp critical(spurdyn_jobs)
-        got = take_job(pl, &q, &k);
+        {
+            got = optim_jobs_take(&pl->jobs, &q, &k, &first);
+            if (got > 0 && first && p->max_seconds > 0) /* the cap counts from its start */
+                pl->s[q].deadline = now() + p->max_seconds;
+        }
         if (got < 0)
             break;
         if (got == 0) {
@@ -1664,17 +1569,12 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
         run_job(pl, q, k);
 #pragma omp critical(spurdyn_jobs)
         {
-            pl->done[q][k] = true;
-            int i = 0;
-            while (q >= pl->first[i + 1])
-                i++;
-            if (--pl->jobs_left[i] == 0) {
+            const int i = optim_jobs_finish(&pl->jobs, q, k);
+            if (i >= 0)
                 status[i] = finish_condition(pl, i, &out[i]);
-                pl->cond_done[i] = true;
-            }
         }
     }
-    merge_history(o, pl->s, pl->ns);
+    merge_history(o, pl->s, pl->jobs.ns);
     free_plan(pl);
     return SPURDYN_OK;
 }
