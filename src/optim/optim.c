@@ -539,9 +539,7 @@ static void finish_eval(const spurdyn_optim_params *p, int ndraws, int npts, dou
         wsum += p->npoints > 0 ? p->point_weight[k] : 1.0;
     double *per_draw = malloc(sizeof(double) * 2 * (size_t)ndraws); /* value, RMS */
     if (!per_draw) {
-        out->feasible = false;
-        out->objective = INFINITY;
-        snprintf(out->reason, sizeof out->reason, "out of memory");
+        *out = out_of_memory();
         return;
     }
     double *rms_draw = per_draw + ndraws;
@@ -738,13 +736,13 @@ static void evaluate_mixed(spurdyn_optimizer *o, const spurdyn_design *d, const 
     spurdyn_design *miss = malloc(sizeof *miss * (size_t)m);
     bool *miss_pitted = malloc(sizeof *miss_pitted * (size_t)m);
     spurdyn_eval *computed = malloc(sizeof *computed * (size_t)m);
-    int *at = malloc(sizeof *at * 2 * (size_t)m), *from = at + m, nmiss = 0;
-    /* from[e]: the miss that gives out[e], or -1 */
+    int *at = malloc(sizeof *at * 2 * (size_t)m), nmiss = 0;
     if (!keys || !miss || !miss_pitted || !computed || !at) {
         for (int e = 0; e < m; e++)
             out[e] = out_of_memory();
         goto out;
     }
+    int *from = at + m; /* from[e]: the miss that gives out[e], or -1 */
     for (int e = 0; e < m; e++) {
         keys[e] = key_of(o, &d[e], pitted[e]);
         from[e] = -1;
@@ -1132,9 +1130,10 @@ static bool fd_gradient(const spurdyn_fd_problem *p, spurdyn_scalar_fn fn,
                         spurdyn_points_fn fn_points, const double *x, double *grad)
 {
     const int n = p->n;
-    double *u = malloc(sizeof(double) * 2 * (size_t)n * ((size_t)n + 1)), *v = u + 2 * n * n;
+    double *u = malloc(sizeof(double) * 2 * (size_t)n * ((size_t)n + 1));
     if (!u)
         return false;
+    double *v = u + 2 * n * n;
     for (int k = 0; k < 2 * n; k++) {
         double *uk = u + (size_t)k * (size_t)n;
         memcpy(uk, x, sizeof(double) * (size_t)n);
