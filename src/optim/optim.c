@@ -1273,13 +1273,14 @@ static void form_b_constraints(const double *u, int n, int m, double *out, void 
     spurdyn_design *d = calloc((size_t)m, sizeof *d);
     spurdyn_eval *ev = malloc(sizeof *ev * (size_t)m);
     double *v = malloc(sizeof *v * (size_t)m);
-    if (d && ev && v) {
+    const bool have = d && ev && v; /* else NaN: an evaluation error for Ipopt */
+    if (have) {
         for (int k = 0; k < m; k++)
             to_design(c->r->s, u + (size_t)k * (size_t)n, &d[k]);
         condition_values(c->r, d, m, ev, v);
     }
     for (int k = 0; k < m; k++)
-        out[k] = d && ev && v ? v[k] / c->r->s->o->p.target - 1.0 : (double)NAN;
+        out[k] = have ? v[k] / c->r->s->o->p.target - 1.0 : (double)NAN;
     free(d);
     free(ev);
     free(v);
