@@ -191,6 +191,197 @@ static int progress(void *ctx, int done, int total)
     return 0;
 }
 
+/* A bifurcation run: the values swept each way and what each gave. */
+typedef struct bif_run {
+    const spurdyn_key_info *ki;
+    char pname[80];
+    const char *study_name;
+    double from, to;
+    int steps, transient, npoints, dirs; /* dirs: 1 up, 2 down, 3 both */
+    size_t np;
+    double *values[2], *si[2], *dte[2], *rate[2], *rms[2], *loss[2];
+} bif_run;
+
+static void bif_free(bif_run *B)
+{
+    for (int k = 0; k < 2; k++) {
+        free(B->values[k]), free(B->si[k]), free(B->dte[k]);
+        free(B->rate[k]), free(B->rms[k]), free(B->loss[k]);
+    }
+}
+
+/* The values each way (in the key's unit, and in SI), results NaN until
+ * swept; false if out of memory. */
+static bool bif_alloc(bif_run *B)
+{
+    const int steps = B->steps;
+    const size_t np = B->np;
+    bool ok = true;
+    for (int k = 0; k < 2; k++) {
+        B->values[k] = malloc(sizeof(double) * (size_t)steps);
+        B->si[k] = malloc(sizeof(double) * (size_t)steps);
+        B->dte[k] = malloc(sizeof(double) * (size_t)steps * np);
+        B->rate[k] = malloc(sizeof(double) * (size_t)steps * np);
+        B->rms[k] = malloc(sizeof(double) * (size_t)steps);
+        B->loss[k] = malloc(sizeof(double) * (size_t)steps);
+        ok = ok && B->values[k] && B->si[k] && B->dte[k] && B->rate[k] && B->rms[k] && B->loss[k];
+    }
+    for (int k = 0; ok && k < 2; k++) {
+        for (int i = 0; i < steps; i++) {
+            double u = (double)i / (steps - 1);
+            B->values[k][i] =
+                k == 0 ? B->from + (B->to - B->from) * u : B->to - (B->to - B->from) * u;
+            B->si[k][i] = spurdyn_study_to_si(B->ki, B->values[k][i]);
+        }
+        /* values a stopped sweep does not reach stay NaN */
+        for (size_t i = 0; i < (size_t)steps * np; i++)
+            B->dte[k][i] = B->rate[k][i] = NAN;
+        for (int i = 0; i < steps; i++)
+            B->rms[k][i] = B->loss[k][i] = NAN;
+    }
+    return ok;
+}
+
+static json_t *bif_json(const cli_options *opt, const bif_run *B)
+{
+    static const char *dname[2] = {"up", "down"};
+    const int steps = B->steps;
+    const size_t np = B->np;
+    json_t *o = json_object();
+    json_object_set_new(o, "command", json_string("bifurcation"));
+    json_object_set_new(o, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
+    json_object_set_new(o, "study", json_string(B->study_name));
+    json_object_set_new(o, "param", json_string(B->pname));
+    json_object_set_new(o, "unit", json_string(B->ki->unit));
+    json_object_set_new(o, "transient_periods", json_integer(B->transient));
+    json_object_set_new(o, "points_per_value", json_integer(B->npoints));
+    for (int k = 0; k < 2; k++) {
+        if (!(B->dirs & (1 << k)))
+            continue;
+        json_t *arr = json_array();
+        for (int i = 0; i < steps; i++) {
+            json_t *e = json_object(), *pts = json_array();
+            json_object_set_new(e, "value", json_real(B->values[k][i]));
+            json_object_set_new(e, "rms_bearing_accel", jnum(B->rms[k][i]));
+            json_object_set_new(e, "contact_loss_fraction", jnum(B->loss[k][i]));
+            /* distinct section points (to 1e-6 of the DTE): 1 for a period-1 response */
+            int distinct = 0;
+            for (size_t p = 0; p < np; p++) {
+                double v = B->dte[k][(size_t)i * np + p];
+                bool seen = false;
+                for (size_t q = 0; q < p && !seen; q++)
+                    seen = fabs(B->dte[k][(size_t)i * np + q] - v) <= 1e-6 * fabs(v);
+                distinct += !seen;
+                json_array_append_new(pts, jnum(1e6 * v));
+            }
+            json_object_set_new(e, "distinct_points", json_integer(distinct));
+            json_object_set_new(e, "dte_um", pts);
+            json_array_append_new(arr, e);
+        }
+        json_object_set_new(o, dname[k], arr);
+    }
+    if (cli_interrupted)
+        json_object_set_new(o, "interrupted", json_true());
+    /* values whose simulation failed (or that an interruption did not reach) */
+    json_t *failed = json_array();
+    for (int k = 0; k < 2; k++)
+        for (int i = 0; (B->dirs & (1 << k)) && i < steps; i++)
+            if (isnan(B->rms[k][i])) {
+                json_t *e = json_object();
+                json_object_set_new(e, "direction", json_string(dname[k]));
+                json_object_set_new(e, "value", json_real(B->values[k][i]));
+                json_array_append_new(failed, e);
+            }
+    if (json_array_size(failed) && !opt->quiet)
+        fprintf(stderr, "spurdyn: warning: %zu sweep values have no result (see failed_values)\n",
+                json_array_size(failed));
+    json_object_set_new(o, "failed_values", failed);
+    /* hysteresis: values where the two sweeps' RMS differ by more than 10 % */
+    if (B->dirs == 3) {
+        json_t *h = json_array();
+        for (int i = 0; i < steps; i++) {
+            double a = B->rms[0][i], b = B->rms[1][steps - 1 - i];
+            if (fabs(a - b) > 0.1 * fmax(a, b))
+                json_array_append_new(h, json_real(B->values[0][i]));
+        }
+        json_object_set_new(o, "hysteresis_values", h);
+    }
+    return o;
+}
+
+/* bifurcation.csv, its figure, bifurcation.json and the provenance. */
+static int bif_write(const cli_options *opt, const spurdyn_study *study, const bif_run *B,
+                     json_t *o)
+{
+    spurdyn_output *out;
+    int rc = cli_output_begin(opt, &out);
+    if (rc)
+        return rc;
+    const int steps = B->steps, dirs = B->dirs;
+    const size_t np = B->np;
+    double *rows = malloc(sizeof(double) * (size_t)steps * np * 2 * 7);
+    double *px[2], *py[2];
+    size_t nrow = 0;
+    for (int k = 0; k < 2; k++) {
+        px[k] = malloc(sizeof(double) * (size_t)steps * np);
+        py[k] = malloc(sizeof(double) * (size_t)steps * np);
+        for (int i = 0; (dirs & (1 << k)) && px[k] && py[k] && rows && i < steps; i++)
+            for (size_t p = 0; p < np; p++) {
+                double *r = rows + 7 * nrow++;
+                r[0] = B->values[k][i];
+                r[1] = k;
+                r[2] = (double)p;
+                r[3] = 1e6 * B->dte[k][(size_t)i * np + p];
+                r[4] = 1e3 * B->rate[k][(size_t)i * np + p];
+                r[5] = B->rms[k][i];
+                r[6] = B->loss[k][i];
+                px[k][(size_t)i * np + p] = B->values[k][i];
+                py[k][(size_t)i * np + p] = r[3];
+            }
+    }
+    char head0[80];
+    snprintf(head0, sizeof head0, "%s", B->pname);
+    for (char *c = head0; *c; c++)
+        if (*c == '.')
+            *c = '_';
+    const char *h[] = {head0,
+                       "direction_0up_1down",
+                       "point",
+                       "dte_um",
+                       "dte_rate_mm_s",
+                       "rms_bearing_accel",
+                       "contact_loss_fraction"};
+    char xl[96];
+    snprintf(xl, sizeof xl, "%s [%s]", B->pname, B->ki->unit);
+    spurdyn_figure f = {.name = "bifurcation", .npanels = 2};
+    f.panel[0] = (spurdyn_plot_panel){.title = "bifurcation diagram: DTE once per mesh period",
+                                      .xlabel = xl,
+                                      .ylabel = "DTE [um]",
+                                      .nseries = 0};
+    f.panel[1] = (spurdyn_plot_panel){
+        .title = "RMS pinion bearing acceleration", .xlabel = xl, .ylabel = "RMS [m/s^2]"};
+    for (int k = 0; k < 2; k++)
+        if (dirs & (1 << k)) {
+            const char *label = k ? "sweep down" : "sweep up";
+            f.panel[0].series[f.panel[0].nseries++] =
+                (spurdyn_plot_series){px[k], py[k], (size_t)steps * np, label, 1};
+            f.panel[1].series[f.panel[1].nseries++] =
+                (spurdyn_plot_series){B->values[k], B->rms[k], (size_t)steps, label, 0};
+        }
+    char *text = json_text(json_deep_copy(o));
+    int bad = !rows || !text || spurdyn_output_csv(out, "bifurcation.csv", 7, h, rows, nrow) ||
+              spurdyn_output_figure(out, &f) ||
+              spurdyn_output_text(out, "bifurcation.json", text) ||
+              cli_write_provenance(opt, study, out);
+    free(text);
+    free(rows);
+    for (int k = 0; k < 2; k++) {
+        free(px[k]);
+        free(py[k]);
+    }
+    return cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
+}
+
 static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
 {
     /* the options are the [bifurcation] keys, given on the command line */
@@ -211,49 +402,29 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
         return rc;
     }
     const spurdyn_bifurcation_config *bc = &d.cfg.bifurcation;
-    const double from = bc->from, to = bc->to;
-    if (!isfinite(from) || !isfinite(to)) {
+    if (!isfinite(bc->from) || !isfinite(bc->to)) {
         fprintf(stderr, "spurdyn: error: bifurcation needs its range: bifurcation.from and "
                         "bifurcation.to (or --from A --to B)\n");
         cli_design_free(&d);
         return EXIT_INPUT;
     }
-    const spurdyn_key_info *ki = bc->key;
-    char pname[80];
-    snprintf(pname, sizeof pname, "%s.%s", ki->section, ki->name);
-    const int steps = bc->steps, transient = bc->transient_periods, npoints = bc->points;
-    const int dirs = (bc->up ? 1 : 0) | (bc->down ? 2 : 0);
-    const size_t np = (size_t)npoints;
-    double *values[2], *si[2], *dte[2], *rate[2], *rms[2], *loss[2];
-    for (int k = 0; k < 2; k++) {
-        values[k] = malloc(sizeof(double) * (size_t)steps);
-        si[k] = malloc(sizeof(double) * (size_t)steps);
-        dte[k] = malloc(sizeof(double) * (size_t)steps * np);
-        rate[k] = malloc(sizeof(double) * (size_t)steps * np);
-        rms[k] = malloc(sizeof(double) * (size_t)steps);
-        loss[k] = malloc(sizeof(double) * (size_t)steps);
-        for (int i = 0; values[k] && si[k] && i < steps; i++) {
-            double u = (double)i / (steps - 1);
-            values[k][i] = k == 0 ? from + (to - from) * u : to - (to - from) * u;
-            si[k][i] = spurdyn_study_to_si(ki, values[k][i]);
-        }
-        /* values a stopped sweep does not reach stay NaN */
-        for (size_t i = 0; dte[k] && rate[k] && i < (size_t)steps * np; i++)
-            dte[k][i] = rate[k][i] = NAN;
-        for (int i = 0; rms[k] && loss[k] && i < steps; i++)
-            rms[k][i] = loss[k][i] = NAN;
+    bif_run B = {.ki = bc->key,
+                 .study_name = d.cfg.base.name,
+                 .from = bc->from,
+                 .to = bc->to,
+                 .steps = bc->steps,
+                 .transient = bc->transient_periods,
+                 .npoints = bc->points,
+                 .dirs = (bc->up ? 1 : 0) | (bc->down ? 2 : 0),
+                 .np = (size_t)bc->points};
+    snprintf(B.pname, sizeof B.pname, "%s.%s", B.ki->section, B.ki->name);
+    if (!bif_alloc(&B)) {
+        fprintf(stderr, "spurdyn: error: out of memory for %d values of %d points\n", B.steps,
+                B.npoints);
+        bif_free(&B);
+        cli_design_free(&d);
+        return EXIT_RUNTIME;
     }
-    for (int k = 0; k < 2; k++)
-        if (!values[k] || !si[k] || !dte[k] || !rate[k] || !rms[k] || !loss[k]) {
-            fprintf(stderr, "spurdyn: error: out of memory for %d values of %d points\n", steps,
-                    npoints);
-            for (int q = 0; q < 2; q++) {
-                free(values[q]), free(si[q]), free(dte[q]);
-                free(rate[q]), free(rms[q]), free(loss[q]);
-            }
-            cli_design_free(&d);
-            return EXIT_RUNTIME;
-        }
     spurdyn_sweep_spec spec = {.contact = d.m.contact,
                                .system = d.cfg.base.system,
                                .defect = d.cfg.base.defect,
@@ -261,180 +432,40 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
                                .torque = d.cfg.base.torque,
                                .sim = d.cfg.base.sim,
                                .param = bc->param,
-                               .transient = transient,
-                               .npoints = npoints};
-    progress_state ps = {.total = steps * ((dirs & 1) + (dirs >> 1)), .quiet = opt->quiet};
+                               .transient = B.transient,
+                               .npoints = B.npoints};
+    progress_state ps = {.total = B.steps * ((B.dirs & 1) + (B.dirs >> 1)), .quiet = opt->quiet};
     spurdyn_status st[2] = {SPURDYN_OK, SPURDYN_OK};
     /* the two directions are independent sweeps: one thread each */
 #pragma omp parallel for num_threads(2) schedule(static, 1)
     for (int k = 0; k < 2; k++)
-        if (dirs & (1 << k))
-            st[k] = spurdyn_sweep_run(&spec, si[k], steps, dte[k], rate[k], rms[k], loss[k],
-                                      progress, &ps);
+        if (B.dirs & (1 << k))
+            st[k] = spurdyn_sweep_run(&spec, B.si[k], B.steps, B.dte[k], B.rate[k], B.rms[k],
+                                      B.loss[k], progress, &ps);
     if (st[0] || st[1]) {
         fprintf(stderr, "spurdyn: error: the sweep failed: %s\n",
                 spurdyn_status_message(st[0] ? st[0] : st[1]));
         rc = EXIT_RUNTIME;
     }
-    static const char *dname[2] = {"up", "down"};
-    json_t *o = json_object();
-    json_object_set_new(o, "command", json_string("bifurcation"));
-    json_object_set_new(o, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
-    json_object_set_new(o, "study", json_string(d.cfg.base.name));
-    json_object_set_new(o, "param", json_string(pname));
-    json_object_set_new(o, "unit", json_string(ki->unit));
-    json_object_set_new(o, "transient_periods", json_integer(transient));
-    json_object_set_new(o, "points_per_value", json_integer(npoints));
-    for (int k = 0; k < 2; k++) {
-        if (!(dirs & (1 << k)))
-            continue;
-        json_t *arr = json_array();
-        for (int i = 0; i < steps; i++) {
-            json_t *e = json_object(), *pts = json_array();
-            json_object_set_new(e, "value", json_real(values[k][i]));
-            json_object_set_new(e, "rms_bearing_accel", jnum(rms[k][i]));
-            json_object_set_new(e, "contact_loss_fraction", jnum(loss[k][i]));
-            /* distinct section points (to 1e-6 of the DTE): 1 for a period-1 response */
-            int distinct = 0;
-            for (size_t p = 0; p < np; p++) {
-                double v = dte[k][(size_t)i * np + p];
-                bool seen = false;
-                for (size_t q = 0; q < p && !seen; q++)
-                    seen = fabs(dte[k][(size_t)i * np + q] - v) <= 1e-6 * fabs(v);
-                distinct += !seen;
-                json_array_append_new(pts, jnum(1e6 * v));
-            }
-            json_object_set_new(e, "distinct_points", json_integer(distinct));
-            json_object_set_new(e, "dte_um", pts);
-            json_array_append_new(arr, e);
-        }
-        json_object_set_new(o, dname[k], arr);
-    }
-    if (cli_interrupted)
-        json_object_set_new(o, "interrupted", json_true());
-    /* values whose simulation failed (or that an interruption did not reach) */
-    json_t *failed = json_array();
-    for (int k = 0; k < 2; k++)
-        for (int i = 0; (dirs & (1 << k)) && i < steps; i++)
-            if (isnan(rms[k][i])) {
-                json_t *e = json_object();
-                json_object_set_new(e, "direction", json_string(dname[k]));
-                json_object_set_new(e, "value", json_real(values[k][i]));
-                json_array_append_new(failed, e);
-            }
-    if (json_array_size(failed) && !opt->quiet)
-        fprintf(stderr, "spurdyn: warning: %zu sweep values have no result (see failed_values)\n",
-                json_array_size(failed));
-    json_object_set_new(o, "failed_values", failed);
-    /* hysteresis: values where the two sweeps' RMS differ by more than 10 % */
-    if (dirs == 3) {
-        json_t *h = json_array();
-        for (int i = 0; i < steps; i++) {
-            double a = rms[0][i], b = rms[1][steps - 1 - i];
-            if (fabs(a - b) > 0.1 * fmax(a, b))
-                json_array_append_new(h, json_real(values[0][i]));
-        }
-        json_object_set_new(o, "hysteresis_values", h);
-    }
-    if (!rc && opt->out_dir) {
-        spurdyn_output *out;
-        if (!(rc = cli_output_begin(opt, &out))) {
-            size_t rows_n = (size_t)steps * np * 2;
-            double *rows = malloc(sizeof(double) * rows_n * 7);
-            double *px[2], *py[2], *lx[2], *ly[2];
-            size_t nrow = 0;
-            for (int k = 0; k < 2; k++) {
-                px[k] = malloc(sizeof(double) * (size_t)steps * np);
-                py[k] = malloc(sizeof(double) * (size_t)steps * np);
-                lx[k] = values[k];
-                ly[k] = rms[k];
-                for (int i = 0; (dirs & (1 << k)) && px[k] && py[k] && rows && i < steps; i++)
-                    for (size_t p = 0; p < np; p++) {
-                        double *r = rows + 7 * nrow++;
-                        r[0] = values[k][i];
-                        r[1] = k;
-                        r[2] = (double)p;
-                        r[3] = 1e6 * dte[k][(size_t)i * np + p];
-                        r[4] = 1e3 * rate[k][(size_t)i * np + p];
-                        r[5] = rms[k][i];
-                        r[6] = loss[k][i];
-                        px[k][(size_t)i * np + p] = values[k][i];
-                        py[k][(size_t)i * np + p] = r[3];
-                    }
-            }
-            char head0[80];
-            snprintf(head0, sizeof head0, "%s", pname);
-            for (char *c = head0; *c; c++)
-                if (*c == '.')
-                    *c = '_';
-            const char *h[] = {head0,
-                               "direction_0up_1down",
-                               "point",
-                               "dte_um",
-                               "dte_rate_mm_s",
-                               "rms_bearing_accel",
-                               "contact_loss_fraction"};
-            char xl[96];
-            snprintf(xl, sizeof xl, "%s [%s]", pname, ki->unit);
-            spurdyn_figure f = {.name = "bifurcation", .npanels = 2};
-            f.panel[0] = (spurdyn_plot_panel){.title = "bifurcation diagram: DTE once per mesh "
-                                                       "period",
-                                              .xlabel = xl,
-                                              .ylabel = "DTE [um]",
-                                              .nseries = 0};
-            f.panel[1] = (spurdyn_plot_panel){.title = "RMS pinion bearing acceleration",
-                                              .xlabel = xl,
-                                              .ylabel = "RMS [m/s^2]",
-                                              .nseries = 0};
-            for (int k = 0; k < 2; k++)
-                if (dirs & (1 << k)) {
-                    f.panel[0].series[f.panel[0].nseries++] = (spurdyn_plot_series){
-                        px[k], py[k], (size_t)steps * np, k ? "sweep down" : "sweep up", 1};
-                    f.panel[1].series[f.panel[1].nseries++] = (spurdyn_plot_series){
-                        lx[k], ly[k], (size_t)steps, k ? "sweep down" : "sweep up", 0};
-                }
-            char *text = json_text(json_deep_copy(o));
-            int bad = !rows || !text ||
-                      spurdyn_output_csv(out, "bifurcation.csv", 7, h, rows, nrow) ||
-                      spurdyn_output_figure(out, &f) ||
-                      spurdyn_output_text(out, "bifurcation.json", text) ||
-                      cli_write_provenance(opt, study, out);
-            free(text);
-            free(rows);
-            for (int k = 0; k < 2; k++) {
-                free(px[k]);
-                free(py[k]);
-            }
-            rc = cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
-        }
-    }
-    if (!rc && cli_interrupted) {
+    json_t *o = bif_json(opt, &B);
+    if (!rc && opt->out_dir)
+        rc = bif_write(opt, study, &B, o);
+    if (!rc && cli_interrupted)
         fprintf(stderr, "spurdyn: interrupted by %s: the values swept so far are saved%s%s\n",
                 cli_signal_name(), opt->out_dir ? " in " : "", opt->out_dir ? opt->out_dir : "");
-    }
-    if (!rc) {
-        if (opt->json) {
-            rc = cli_print_json(o);
-            o = NULL;
-        } else {
-            printf("spurdyn bifurcation: %s from %g to %g %s in %d steps, %d section points "
-                   "each\n",
-                   pname, from, to, ki->unit, steps, npoints);
-            for (int i = 0; i < steps; i++)
-                printf("  %12.6g  up: RMS %10.4g loss %.3f%s", values[0][i], rms[0][i], loss[0][i],
-                       dirs == 3 ? "" : "\n");
-            printf("\n");
-        }
+    if (!rc && opt->json) {
+        rc = cli_print_json(o);
+        o = NULL;
+    } else if (!rc) {
+        printf("spurdyn bifurcation: %s from %g to %g %s in %d steps, %d section points each\n",
+               B.pname, B.from, B.to, B.ki->unit, B.steps, B.npoints);
+        for (int i = 0; i < B.steps; i++)
+            printf("  %12.6g  up: RMS %10.4g loss %.3f%s", B.values[0][i], B.rms[0][i],
+                   B.loss[0][i], B.dirs == 3 ? "" : "\n");
+        printf("\n");
     }
     json_decref(o);
-    for (int k = 0; k < 2; k++) {
-        free(values[k]);
-        free(si[k]);
-        free(dte[k]);
-        free(rate[k]);
-        free(rms[k]);
-        free(loss[k]);
-    }
+    bif_free(&B);
     cli_design_free(&d);
     return rc == EXIT_OK && cli_interrupted ? EXIT_INTERRUPTED : rc;
 }
