@@ -67,7 +67,8 @@ spurdyn_dep = declare_dependency(link_with : spurdyn_lib,
   dependencies : spurdyn_lib_deps)
 
 # The output module is the only library code that touches files.
-spurdyn_output_lib = static_library('spurdyn_output', files('output/output.c'),
+spurdyn_output_lib = static_library('spurdyn_output',
+  files('output/output.c', 'output/report_points.c', 'output/report_tolerance.c'),
   include_directories : [inc, version_inc],
   dependencies : [spurdyn_dep, jansson_dep, plplot_dep])
 spurdyn_output_dep = declare_dependency(link_with : spurdyn_output_lib,

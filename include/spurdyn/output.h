@@ -10,6 +10,8 @@
 #include <stddef.h>
 
 #include "spurdyn/status.h"
+#include "spurdyn/sweep.h"
+#include "spurdyn/tolerance.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -91,6 +93,63 @@ typedef struct spurdyn_heatmap {
 } spurdyn_heatmap;
 
 spurdyn_status spurdyn_output_heatmap(spurdyn_output *o, const spurdyn_heatmap *h);
+
+/* ---- reports of sweeps and design tables ------------------------------- */
+
+#define SPURDYN_REPORT_MAX_METRICS 8 /* metrics plotted: each writes up to four files */
+
+/* The finished points of a sweep (records of spurdyn_point_simulate) or a
+ * design table (records of spurdyn_point_optimise). */
+typedef struct spurdyn_points_report {
+    const char *study_name;
+    const spurdyn_plan *plan;
+    long npoints;
+    size_t record_len;
+    const double *records; /* npoints x record_len */
+    const int *status;     /* a spurdyn_status or SPURDYN_POINT_NOT_RUN per point */
+    bool table;            /* a design table; otherwise a sweep */
+    bool interrupted;      /* a run stopped on request: the points not run are "not_run" */
+    /* sweeps */
+    const spurdyn_point_layout *layout;
+    int steps_per_mesh;
+    int metrics[SPURDYN_REPORT_MAX_METRICS]; /* plotted over the axes */
+    int nmetrics;
+    /* design tables */
+    bool pitted;                /* the records carry the pitted optimum */
+    const char *objective_unit; /* of the objective */
+} spurdyn_points_report;
+
+/* The report as JSON text or as a Markdown table (caller frees; NULL when
+ * out of memory). */
+char *spurdyn_points_report_json(const spurdyn_points_report *r);
+char *spurdyn_points_report_markdown(const spurdyn_points_report *r);
+
+/* Writes the report's files: sweep.csv, sweep.md, sweep.json, a curve and a
+ * heat map per plotted metric, psd.csv and traces.csv with their figures
+ * when the records hold them; or table.csv, table.md and table.json. */
+spurdyn_status spurdyn_output_points_report(spurdyn_output *o, const spurdyn_points_report *r);
+
+/* ---- reports of tolerance studies -------------------------------------- */
+
+/* The statistics of a Monte Carlo over profile-error tolerances. */
+typedef struct spurdyn_tolerance_report {
+    const char *study_name;
+    const spurdyn_tolerance_config *cfg;
+    double variation;                  /* errors.variation */
+    uint64_t seed;                     /* errors.seed: draw i uses seed + i */
+    double module_mm, ref_diameter_mm; /* the pinion's: its ISO 1328-1 classes */
+    int conditions;                    /* 1: healthy; 2: also pitted */
+    spurdyn_mc_stats stats[2][SPURDYN_TOLERANCE_MAX_LEVELS];
+} spurdyn_tolerance_report;
+
+/* The report as JSON text or as the plain-text summary (caller frees). */
+char *spurdyn_tolerance_report_json(const spurdyn_tolerance_report *r);
+char *spurdyn_tolerance_report_text(const spurdyn_tolerance_report *r);
+
+/* Writes tolerance.csv, tolerance.json and (two levels or more) the
+ * figure of the RMS against the tolerance. */
+spurdyn_status spurdyn_output_tolerance_report(spurdyn_output *o,
+                                               const spurdyn_tolerance_report *r);
 
 #ifdef __cplusplus
 }

@@ -87,6 +87,17 @@ spurdyn_status spurdyn_points_run_grouped(long npoints, const unsigned char *ski
                                           void *ctx, int threads,
                                           const volatile sig_atomic_t *stop);
 
+/* The status of a point no run has finished yet (an interrupted run): the
+ * point statuses are spurdyn_status codes (0 or negative) or this. */
+#define SPURDYN_POINT_NOT_RUN 1
+
+/* Points that failed: status neither SPURDYN_OK nor SPURDYN_POINT_NOT_RUN. */
+long spurdyn_points_failed(const int *status, long npoints);
+
+/* The word for a point's status in reports: ok, infeasible_geometry,
+ * numerical_failure, out_of_range, unsupported, not_run or failed. */
+const char *spurdyn_point_status_word(int status);
+
 /* ---- one point: steady-state metrics ----------------------------------- */
 
 typedef enum spurdyn_metric {
@@ -121,6 +132,12 @@ int spurdyn_metric_find(const char *name);
 /* The metric an earlier release's name (rms_accel, h1, ptp_accel, ...)
  * stood for, or -1. */
 int spurdyn_metric_renamed(const char *name);
+
+/* Reads a list of metric names (key's value in study s, "none" ends it)
+ * into metrics (at most max); an unknown or renamed name, or more than max,
+ * fails naming key and its line. */
+spurdyn_status spurdyn_metric_list(const spurdyn_study *s, const char *key, const char *list,
+                                   int *metrics, int max, int *n, spurdyn_diagnostic *diag);
 
 typedef struct spurdyn_point_layout {
     bool spectra, traces;

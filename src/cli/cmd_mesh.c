@@ -248,11 +248,9 @@ static void print_text(const mesh_run *r)
            r->harris_torque[best]);
 }
 
-static int write_outputs(const cli_options *opt, const spurdyn_study *study, const mesh_run *r)
+static int stage_outputs(spurdyn_output *out, const void *ctx)
 {
-    spurdyn_output *out;
-    if (cli_output_begin(opt, &out))
-        return EXIT_INPUT;
+    const mesh_run *r = ctx;
     const spurdyn_geometry *g = &r->d.m.geometry;
     const int n = r->n, np = r->np, ncol = np + 3;
     const double rb1 = g->base_radius[0];
@@ -343,8 +341,6 @@ static int write_outputs(const cli_options *opt, const spurdyn_study *study, con
                                          .series = {{hx, hy, HARRIS_POINTS, NULL}}};
     if (spurdyn_output_figure(out, &fig) || spurdyn_output_figure(out, &hfig))
         goto done;
-    if (cli_write_provenance(opt, study, out))
-        goto done;
     rc = EXIT_OK;
 done:
     free(rows);
@@ -352,7 +348,7 @@ done:
     free(cols);
     free(headers);
     free(names);
-    return cli_output_finish(opt, out, rc);
+    return rc != EXIT_OK;
 }
 
 static int run_mesh(const cli_options *opt, spurdyn_study *study)
@@ -361,7 +357,7 @@ static int run_mesh(const cli_options *opt, spurdyn_study *study)
     memset(&r, 0, sizeof r);
     int rc = compute(opt, study, &r);
     if (!rc && opt->out_dir)
-        rc = write_outputs(opt, study, &r);
+        rc = cli_write_outputs(opt, study, stage_outputs, &r);
     if (!rc) {
         if (opt->json) {
             json_t *j = to_json(&r);

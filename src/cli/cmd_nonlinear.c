@@ -44,6 +44,40 @@ static char *json_text(json_t *j)
 
 /* ---- poincare --------------------------------------------------------- */
 
+/* poincare.csv, its figure and poincare.json. */
+typedef struct poincare_out {
+    const double *xy; /* npoints x (mesh period, DTE [um], DTE rate [mm/s]) */
+    int npoints;
+    const json_t *report;
+} poincare_out;
+
+static int stage_poincare(spurdyn_output *out, const void *ctx)
+{
+    const poincare_out *p = ctx;
+    const int npoints = p->npoints;
+    static const char *h[] = {"mesh_period", "dte_um", "dte_rate_mm_s"};
+    double *x = malloc(sizeof(double) * (size_t)npoints);
+    double *y = malloc(sizeof(double) * (size_t)npoints);
+    for (int k = 0; x && y && k < npoints; k++) {
+        x[k] = p->xy[3 * k + 1];
+        y[k] = p->xy[3 * k + 2];
+    }
+    spurdyn_figure f = {.name = "poincare", .npanels = 1};
+    f.panel[0] = (spurdyn_plot_panel){.title = "Poincare section, once per mesh period",
+                                      .xlabel = "DTE [um]",
+                                      .ylabel = "DTE rate [mm/s]",
+                                      .nseries = 1,
+                                      .series = {{x, y, (size_t)npoints, NULL, 1}}};
+    char *text = json_text(json_deep_copy(p->report));
+    int bad = !x || !y || !text ||
+              spurdyn_output_csv(out, "poincare.csv", 3, h, p->xy, (size_t)npoints) ||
+              spurdyn_output_figure(out, &f) || spurdyn_output_text(out, "poincare.json", text);
+    free(text);
+    free(x);
+    free(y);
+    return bad;
+}
+
 static int run_poincare(const cli_options *opt, spurdyn_study *study)
 {
     int transient, npoints;
@@ -100,34 +134,9 @@ static int run_poincare(const cli_options *opt, spurdyn_study *study)
         json_object_set_new(o, "dte_um", a);
         json_object_set_new(o, "dte_rate_mm_s", b);
     }
-    if (!rc && opt->out_dir) {
-        spurdyn_output *out;
-        if (!(rc = cli_output_begin(opt, &out))) {
-            static const char *h[] = {"mesh_period", "dte_um", "dte_rate_mm_s"};
-            double *x = malloc(sizeof(double) * (size_t)npoints);
-            double *y = malloc(sizeof(double) * (size_t)npoints);
-            for (int k = 0; x && y && k < npoints; k++) {
-                x[k] = xy[3 * k + 1];
-                y[k] = xy[3 * k + 2];
-            }
-            spurdyn_figure f = {.name = "poincare", .npanels = 1};
-            f.panel[0] = (spurdyn_plot_panel){.title = "Poincare section, once per mesh period",
-                                              .xlabel = "DTE [um]",
-                                              .ylabel = "DTE rate [mm/s]",
-                                              .nseries = 1,
-                                              .series = {{x, y, (size_t)npoints, NULL, 1}}};
-            char *text = json_text(json_deep_copy(o));
-            int bad = !x || !y || !text ||
-                      spurdyn_output_csv(out, "poincare.csv", 3, h, xy, (size_t)npoints) ||
-                      spurdyn_output_figure(out, &f) ||
-                      spurdyn_output_text(out, "poincare.json", text) ||
-                      cli_write_provenance(opt, study, out);
-            free(text);
-            free(x);
-            free(y);
-            rc = cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
-        }
-    }
+    if (!rc && opt->out_dir)
+        rc = cli_write_outputs(opt, study, stage_poincare,
+                               &(poincare_out){.xy = xy, .npoints = npoints, .report = o});
     if (!rc) {
         if (opt->json) {
             rc = cli_print_json(o);
@@ -309,14 +318,16 @@ static json_t *bif_json(const cli_options *opt, const bif_run *B)
     return o;
 }
 
-/* bifurcation.csv, its figure, bifurcation.json and the provenance. */
-static int bif_write(const cli_options *opt, const spurdyn_study *study, const bif_run *B,
-                     json_t *o)
+/* bifurcation.csv, its figure and bifurcation.json. */
+typedef struct bif_out {
+    const bif_run *run;
+    const json_t *report;
+} bif_out;
+
+static int stage_bifurcation(spurdyn_output *out, const void *ctx)
 {
-    spurdyn_output *out;
-    int rc = cli_output_begin(opt, &out);
-    if (rc)
-        return rc;
+    const bif_run *B = ((const bif_out *)ctx)->run;
+    const json_t *o = ((const bif_out *)ctx)->report;
     const int steps = B->steps, dirs = B->dirs;
     const size_t np = B->np;
     double *rows = malloc(sizeof(double) * (size_t)steps * np * 2 * 7);
@@ -370,16 +381,14 @@ static int bif_write(const cli_options *opt, const spurdyn_study *study, const b
         }
     char *text = json_text(json_deep_copy(o));
     int bad = !rows || !text || spurdyn_output_csv(out, "bifurcation.csv", 7, h, rows, nrow) ||
-              spurdyn_output_figure(out, &f) ||
-              spurdyn_output_text(out, "bifurcation.json", text) ||
-              cli_write_provenance(opt, study, out);
+              spurdyn_output_figure(out, &f) || spurdyn_output_text(out, "bifurcation.json", text);
     free(text);
     free(rows);
     for (int k = 0; k < 2; k++) {
         free(px[k]);
         free(py[k]);
     }
-    return cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
+    return bad;
 }
 
 static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
@@ -449,7 +458,7 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
     }
     json_t *o = bif_json(opt, &B);
     if (!rc && opt->out_dir)
-        rc = bif_write(opt, study, &B, o);
+        rc = cli_write_outputs(opt, study, stage_bifurcation, &(bif_out){.run = &B, .report = o});
     if (!rc && cli_interrupted)
         fprintf(stderr, "spurdyn: interrupted by %s: the values swept so far are saved%s%s\n",
                 cli_signal_name(), opt->out_dir ? " in " : "", opt->out_dir ? opt->out_dir : "");
@@ -499,6 +508,42 @@ const cli_command cli_command_bifurcation = {
 
 /* ---- lyapunov ---------------------------------------------------------- */
 
+/* lyapunov.csv, its figure and lyapunov.json. */
+typedef struct lyapunov_out {
+    const double *history; /* the estimate after each interval [1/s] */
+    int intervals;
+    double mesh_period; /* [s]: one interval */
+    const json_t *report;
+} lyapunov_out;
+
+static int stage_lyapunov(spurdyn_output *out, const void *ctx)
+{
+    const lyapunov_out *L = ctx;
+    const int intervals = L->intervals;
+    double *rows = malloc(sizeof(double) * (size_t)intervals * 2);
+    double *x = malloc(sizeof(double) * (size_t)intervals);
+    for (int i = 0; rows && x && i < intervals; i++) {
+        rows[2 * i] = (i + 1) * L->mesh_period;
+        rows[2 * i + 1] = L->history[i];
+        x[i] = (i + 1) * L->mesh_period * 1e3;
+    }
+    static const char *hd[] = {"t_s", "lambda_estimate_per_s"};
+    spurdyn_figure f = {.name = "lyapunov", .npanels = 1};
+    f.panel[0] = (spurdyn_plot_panel){.title = "largest Lyapunov exponent: convergence",
+                                      .xlabel = "time after the transient [ms]",
+                                      .ylabel = "estimate [1/s]",
+                                      .nseries = 1,
+                                      .series = {{x, L->history, (size_t)intervals, NULL, 0}}};
+    char *text = json_text(json_deep_copy(L->report));
+    int bad = !rows || !x || !text ||
+              spurdyn_output_csv(out, "lyapunov.csv", 2, hd, rows, (size_t)intervals) ||
+              spurdyn_output_figure(out, &f) || spurdyn_output_text(out, "lyapunov.json", text);
+    free(text);
+    free(rows);
+    free(x);
+    return bad;
+}
+
 static int run_lyapunov(const cli_options *opt, spurdyn_study *study)
 {
     int transient, intervals;
@@ -540,35 +585,12 @@ static int run_lyapunov(const cli_options *opt, spurdyn_study *study)
     for (int i = 0; !rc && i < intervals; i++)
         json_array_append_new(h, jnum(hist[i]));
     json_object_set_new(o, "history_per_s", h);
-    if (!rc && opt->out_dir) {
-        spurdyn_output *out;
-        if (!(rc = cli_output_begin(opt, &out))) {
-            double *rows = malloc(sizeof(double) * (size_t)intervals * 2);
-            double *x = malloc(sizeof(double) * (size_t)intervals);
-            for (int i = 0; rows && x && i < intervals; i++) {
-                rows[2 * i] = (i + 1) * info.mesh_period;
-                rows[2 * i + 1] = hist[i];
-                x[i] = (i + 1) * info.mesh_period * 1e3;
-            }
-            static const char *hd[] = {"t_s", "lambda_estimate_per_s"};
-            spurdyn_figure f = {.name = "lyapunov", .npanels = 1};
-            f.panel[0] = (spurdyn_plot_panel){.title = "largest Lyapunov exponent: convergence",
-                                              .xlabel = "time after the transient [ms]",
-                                              .ylabel = "estimate [1/s]",
-                                              .nseries = 1,
-                                              .series = {{x, hist, (size_t)intervals, NULL, 0}}};
-            char *text = json_text(json_deep_copy(o));
-            int bad = !rows || !x || !text ||
-                      spurdyn_output_csv(out, "lyapunov.csv", 2, hd, rows, (size_t)intervals) ||
-                      spurdyn_output_figure(out, &f) ||
-                      spurdyn_output_text(out, "lyapunov.json", text) ||
-                      cli_write_provenance(opt, study, out);
-            free(text);
-            free(rows);
-            free(x);
-            rc = cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
-        }
-    }
+    if (!rc && opt->out_dir)
+        rc = cli_write_outputs(opt, study, stage_lyapunov,
+                               &(lyapunov_out){.history = hist,
+                                               .intervals = intervals,
+                                               .mesh_period = info.mesh_period,
+                                               .report = o});
     if (!rc) {
         if (opt->json) {
             rc = cli_print_json(o);

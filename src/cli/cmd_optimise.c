@@ -308,14 +308,17 @@ static size_t results_md(const optimise_run *R, char *md, size_t n, double *csv,
     return u;
 }
 
-/* results.md, designs.csv, history.csv, the convergence figure,
- * optimise.json and the provenance, all or nothing. */
-static int write_outputs(const cli_options *opt, const spurdyn_study *study, const optimise_run *R,
-                         json_t *j)
+/* results.md, designs.csv, history.csv, the convergence figure and
+ * optimise.json. */
+typedef struct optimise_out {
+    const optimise_run *run;
+    const json_t *report;
+} optimise_out;
+
+static int stage_outputs(spurdyn_output *out, const void *ctx)
 {
-    spurdyn_output *out;
-    if (cli_output_begin(opt, &out))
-        return EXIT_INPUT;
+    const optimise_run *R = ((const optimise_out *)ctx)->run;
+    const json_t *j = ((const optimise_out *)ctx)->report;
     const long nh = R->nh;
     char md[8192];
     double csv[5 * 8];
@@ -347,16 +350,16 @@ static int write_outputs(const cli_options *opt, const spurdyn_study *study, con
         .series = {{hx, R->hist_obj, (size_t)nh, "objective", 1},
                    {hx, R->hist_best, (size_t)nh, "best so far", 0}}};
     char *text = json_dumps(j, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(17));
-    int bad =
-        !hist || !hx || !text || u >= sizeof md || spurdyn_output_text(out, "results.md", md) ||
-        spurdyn_output_csv(out, "designs.csv", 8, ch, csv, (size_t)nrow) ||
-        spurdyn_output_csv(out, "history.csv", 3, hh, hist, (size_t)nh) ||
-        (nh > 0 && spurdyn_output_figure(out, &f)) ||
-        spurdyn_output_text(out, "optimise.json", text) || cli_write_provenance(opt, study, out);
+    int bad = !hist || !hx || !text || u >= sizeof md ||
+              spurdyn_output_text(out, "results.md", md) ||
+              spurdyn_output_csv(out, "designs.csv", 8, ch, csv, (size_t)nrow) ||
+              spurdyn_output_csv(out, "history.csv", 3, hh, hist, (size_t)nh) ||
+              (nh > 0 && spurdyn_output_figure(out, &f)) ||
+              spurdyn_output_text(out, "optimise.json", text);
     free(text);
     free(hist);
     free(hx);
-    return cli_output_finish(opt, out, bad ? EXIT_RUNTIME : EXIT_OK);
+    return bad;
 }
 
 static void print_text(const optimise_run *R)
@@ -420,7 +423,7 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
         fprintf(stderr, "\n");
     json_t *j = optimise_json(&R);
     if (opt->out_dir)
-        rc = write_outputs(opt, study, &R, j);
+        rc = cli_write_outputs(opt, study, stage_outputs, &(optimise_out){.run = &R, .report = j});
     if (!rc && cli_interrupted)
         fprintf(stderr,
                 "spurdyn: interrupted by %s: the searches stopped with their best so far%s%s\n",

@@ -86,12 +86,17 @@ json_t *cli_sim_json(const cli_design *d, const spurdyn_sim_result *r)
     return o;
 }
 
-static int write_outputs(const cli_options *opt, const spurdyn_study *study, const cli_design *d,
-                         const spurdyn_sim_record *rec, const spurdyn_sim_result *r)
+typedef struct sim_out {
+    const cli_design *d;
+    const spurdyn_sim_record *rec;
+    const spurdyn_sim_result *r;
+} sim_out;
+
+static int stage_outputs(spurdyn_output *out, const void *ctx)
 {
-    spurdyn_output *out;
-    if (cli_output_begin(opt, &out))
-        return EXIT_INPUT;
+    const cli_design *d = ((const sim_out *)ctx)->d;
+    const spurdyn_sim_record *rec = ((const sim_out *)ctx)->rec;
+    const spurdyn_sim_result *r = ((const sim_out *)ctx)->r;
     int rc = EXIT_RUNTIME;
     const size_t n = rec->n;
     double *rows = malloc(sizeof(double) * n * 7);
@@ -163,8 +168,6 @@ static int write_outputs(const cli_options *opt, const spurdyn_study *study, con
     free(text);
     if (st)
         goto done;
-    if (cli_write_provenance(opt, study, out))
-        goto done;
     rc = EXIT_OK;
 done:
     free(rows);
@@ -172,7 +175,7 @@ done:
     free(a1);
     free(dte);
     free(rate);
-    return cli_output_finish(opt, out, rc);
+    return rc != EXIT_OK;
 }
 
 static void print_text(const cli_design *d, const spurdyn_sim_result *r)
@@ -239,7 +242,8 @@ static int run_simulate(const cli_options *opt, spurdyn_study *study)
         }
     }
     if (!rc && opt->out_dir)
-        rc = write_outputs(opt, study, &d, &rec, &r);
+        rc =
+            cli_write_outputs(opt, study, stage_outputs, &(sim_out){.d = &d, .rec = &rec, .r = &r});
     if (!rc) {
         if (opt->json) {
             rc = cli_print_json(cli_sim_json(&d, &r));

@@ -163,11 +163,9 @@ static json_t *to_json(const spec_run *s)
     return o;
 }
 
-static int write_outputs(const cli_options *opt, const spurdyn_study *study, const spec_run *s)
+static int stage_outputs(spurdyn_output *out, const void *ctx)
 {
-    spurdyn_output *out;
-    if (cli_output_begin(opt, &out))
-        return EXIT_INPUT;
+    const spec_run *s = ctx;
     int rc = EXIT_RUNTIME;
     double *rows = malloc(sizeof(double) * s->nb * 2);
     double mx[2 * SPURDYN_MAX_HARMONICS * 3], my[2 * SPURDYN_MAX_HARMONICS * 3];
@@ -227,12 +225,10 @@ static int write_outputs(const cli_options *opt, const spurdyn_study *study, con
         goto done;
     }
     free(text);
-    if (cli_write_provenance(opt, study, out))
-        goto done;
     rc = EXIT_OK;
 done:
     free(rows);
-    return cli_output_finish(opt, out, rc);
+    return rc != EXIT_OK;
 }
 
 static int run_spectrum(const cli_options *opt, spurdyn_study *study)
@@ -241,7 +237,7 @@ static int run_spectrum(const cli_options *opt, spurdyn_study *study)
     memset(&s, 0, sizeof s);
     int rc = compute(opt, study, &s);
     if (!rc && opt->out_dir)
-        rc = write_outputs(opt, study, &s);
+        rc = cli_write_outputs(opt, study, stage_outputs, &s);
     if (!rc) {
         if (opt->json) {
             rc = cli_print_json(to_json(&s));

@@ -339,7 +339,7 @@ void cli_design_free(cli_design *d)
     memset(d, 0, sizeof *d);
 }
 
-int cli_write_provenance(const cli_options *opt, const spurdyn_study *study, spurdyn_output *out)
+static int write_provenance(const cli_options *opt, const spurdyn_study *study, spurdyn_output *out)
 {
     char *dump = spurdyn_study_dump(study);
     if (!dump || spurdyn_output_text(out, "study.ini", dump)) {
@@ -418,30 +418,26 @@ int cli_stopped(const cli_options *opt)
     return EXIT_INTERRUPTED;
 }
 
-int cli_output_begin(const cli_options *opt, spurdyn_output **out)
+int cli_write_outputs(const cli_options *opt, const spurdyn_study *study, cli_stage_fn stage,
+                      const void *ctx)
 {
     char err[512];
-    if (spurdyn_output_begin(opt->out_dir, out, err, sizeof err)) {
+    spurdyn_output *out;
+    if (spurdyn_output_begin(opt->out_dir, &out, err, sizeof err)) {
         fprintf(stderr, "spurdyn: error: --out %s: %s\n", opt->out_dir, err);
         return EXIT_INPUT;
     }
-    return EXIT_OK;
-}
-
-int cli_output_finish(const cli_options *opt, spurdyn_output *out, int rc)
-{
-    char err[512];
-    if (rc == EXIT_OK) {
-        if (spurdyn_output_commit(out, err, sizeof err)) {
-            fprintf(stderr, "spurdyn: error: %s\n", err);
-            return EXIT_RUNTIME;
-        }
-        return EXIT_OK;
+    if (stage(out, ctx) || write_provenance(opt, study, out)) {
+        fprintf(stderr, "spurdyn: error: %s; nothing was written to '%s'\n",
+                spurdyn_output_error(out), opt->out_dir);
+        spurdyn_output_abort(out);
+        return EXIT_RUNTIME;
     }
-    fprintf(stderr, "spurdyn: error: %s; nothing was written to '%s'\n", spurdyn_output_error(out),
-            opt->out_dir);
-    spurdyn_output_abort(out);
-    return rc;
+    if (spurdyn_output_commit(out, err, sizeof err)) {
+        fprintf(stderr, "spurdyn: error: %s\n", err);
+        return EXIT_RUNTIME;
+    }
+    return EXIT_OK;
 }
 
 int cli_flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map)

@@ -102,12 +102,6 @@ int cli_print_json(struct json_t *j);
 /* Parses a number option (a --from value and the like); reports errors. */
 int cli_number(const char *option, const char *text, double lo, double hi, double *out);
 
-/* Writes study.ini and manifest.json (command, study, version, and every
- * file staged, in the order written). */
-struct spurdyn_output;
-int cli_write_provenance(const cli_options *opt, const spurdyn_study *study,
-                         struct spurdyn_output *out);
-
 /* A command-line option that stands for a study key (--draws for
  * tolerance.draws): value NULL when the option was not given. */
 typedef struct cli_flag_key {
@@ -118,11 +112,14 @@ typedef struct cli_flag_key {
  * --set); a bad value is reported with the option's name (EXIT_INPUT). */
 int cli_flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map);
 
-/* Opens the --out staging folder; EXIT_INPUT with a message if it cannot. */
-int cli_output_begin(const cli_options *opt, struct spurdyn_output **out);
-
-/* Ends an output: commits it when rc is EXIT_OK, else discards it, with a
- * message either way something fails. Returns the command's exit status. */
-int cli_output_finish(const cli_options *opt, struct spurdyn_output *out, int rc);
+/* Writes a command's outputs into --out, all or nothing: stage(out, ctx)
+ * stages its files (returning non-zero when one failed), then study.ini and
+ * manifest.json (command, study, version, and every file staged, in the
+ * order written); the folder gets them all, or keeps what it had, with a
+ * message. Returns the command's exit status. */
+struct spurdyn_output;
+typedef int (*cli_stage_fn)(struct spurdyn_output *out, const void *ctx);
+int cli_write_outputs(const cli_options *opt, const spurdyn_study *study, cli_stage_fn stage,
+                      const void *ctx);
 
 #endif

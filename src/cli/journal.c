@@ -466,7 +466,7 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
                 out_dir ? out_dir : "");
     for (long i = 0; i < p->npoints; i++)
         if (!done[i])
-            p->status[i] = CLI_POINT_NOT_RUN;
+            p->status[i] = SPURDYN_POINT_NOT_RUN;
 out:
 #ifdef SPURDYN_HAVE_MPI
     /* a rank that fails before the shared part would leave the others

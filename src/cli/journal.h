@@ -10,9 +10,6 @@
 #include "common.h"
 #include "spurdyn/sweep.h"
 
-/* The status of a point no run has finished yet (after an interruption). */
-enum { CLI_POINT_NOT_RUN = 1 };
-
 typedef struct cli_points {
     const char *what;        /* "sweep", "table", "tolerance": progress and journal header */
     long npoints;            /* points of the run */

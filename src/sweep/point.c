@@ -61,6 +61,42 @@ int spurdyn_metric_renamed(const char *name)
     return -1;
 }
 
+spurdyn_status spurdyn_metric_list(const spurdyn_study *s, const char *key, const char *list,
+                                   int *metrics, int max, int *n, spurdyn_diagnostic *diag)
+{
+    char buf[SPURDYN_LIST_MAX + 1], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", list ? list : "");
+    *n = 0;
+    spurdyn_status st = SPURDYN_OK;
+    for (char *t = strtok_r(buf, ", ", &save); t && strcmp(t, "none") && !st;
+         t = strtok_r(NULL, ", ", &save)) {
+        const int m = spurdyn_metric_find(t), was = spurdyn_metric_renamed(t);
+        if (m < 0 && was >= 0) {
+            st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, key,
+                                        "'%s' is now named %s (one name in every output)", t,
+                                        metric_names[was][0]);
+        } else if (m < 0) {
+            char names[SPURDYN_M_COUNT * 32] = "";
+            for (int k = 0, u = 0; k < SPURDYN_M_COUNT; k++)
+                if (k <= SPURDYN_M_H1 || k > SPURDYN_M_H5) /* mesh_harmonic_1 .. 5 */
+                    u += snprintf(names + u, sizeof names - (size_t)u, "%s%s%s", k ? ", " : "",
+                                  metric_names[k][0], k == SPURDYN_M_H1 ? " .. 5" : "");
+            st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, key,
+                                        "'%s' is not a metric; the metrics are %s", t, names);
+        } else if (*n == max) {
+            st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, key,
+                                        "at most %d metrics are plotted (every metric is in the "
+                                        "tables)",
+                                        max);
+        } else {
+            metrics[(*n)++] = m;
+        }
+    }
+    if (st && diag)
+        diag->line = spurdyn_study_key_line(s, key);
+    return st;
+}
+
 static size_t record_samples(const spurdyn_case *c, int revolutions)
 {
     /* the record drops its closing sample: whole revolutions of the grid */

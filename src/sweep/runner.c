@@ -90,3 +90,31 @@ spurdyn_status spurdyn_points_run_grouped(long npoints, const unsigned char *ski
     free(todo);
     return nomem ? SPURDYN_ERR_NOMEM : SPURDYN_OK;
 }
+
+long spurdyn_points_failed(const int *status, long npoints)
+{
+    long failed = 0;
+    for (long i = 0; status && i < npoints; i++)
+        failed += status[i] != SPURDYN_OK && status[i] != SPURDYN_POINT_NOT_RUN;
+    return failed;
+}
+
+const char *spurdyn_point_status_word(int status)
+{
+    switch (status) {
+    case SPURDYN_OK:
+        return "ok";
+    case SPURDYN_ERR_GEOMETRY:
+        return "infeasible_geometry";
+    case SPURDYN_ERR_NUMERIC:
+        return "numerical_failure";
+    case SPURDYN_ERR_RANGE:
+        return "out_of_range";
+    case SPURDYN_ERR_UNSUPPORTED:
+        return "unsupported";
+    case SPURDYN_POINT_NOT_RUN:
+        return "not_run";
+    default:
+        return "failed";
+    }
+}
