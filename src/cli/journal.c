@@ -316,6 +316,74 @@ static int gather(cli_points *p, run_ctx *r)
 }
 #endif
 
+/* Reads every rank's journal in out_dir into p (done marks the points
+ * found), rewrites this rank's journal with its good records and opens it
+ * for appending (*journal; its path in path). Returns an exit code. */
+static int journal_open(const cli_options *opt, const spurdyn_study *study, const char *out_dir,
+                        cli_points *p, unsigned char *done, char *path, size_t path_size,
+                        FILE **journal)
+{
+    int rc = EXIT_OK;
+    char err[300];
+    if (spurdyn_output_mkdir(out_dir, err, sizeof err)) {
+        fprintf(stderr, "spurdyn: error: %s\n", err);
+        return EXIT_INPUT;
+    }
+    char header[200];
+    journal_header(p, study, header, sizeof header);
+    /* every rank's journal: the points of earlier runs on any number of ranks */
+    rank_journal_path(out_dir, mpi_rank, path, path_size);
+    size_t nj;
+    char **journals = journal_files(out_dir, &nj);
+    /* this rank's journal is rewritten with its good lines, through a
+     * temporary file of our own name (never a user's file) */
+    char tmp[1300];
+    snprintf(tmp, sizeof tmp, "%s/.run.journal-XXXXXX", out_dir);
+    int fd = mkstemp(tmp);
+    FILE *keep = fd >= 0 ? fdopen(fd, "w") : NULL;
+    if (!keep) {
+        fprintf(stderr, "spurdyn: error: cannot write a journal in %s: %s\n", out_dir,
+                strerror(errno));
+        if (fd >= 0) {
+            close(fd);
+            unlink(tmp);
+        }
+        free_files(journals, nj);
+        return EXIT_INPUT;
+    }
+    fputs(header, keep);
+    long bad_records = 0;
+    for (size_t i = 0; i < nj && !rc; i++) {
+        /* only this rank's own journal is rewritten */
+        bool own = !strcmp(journals[i], path);
+        rc = journal_read(journals[i], header, p, done, own ? keep : NULL, &bad_records);
+    }
+    free_files(journals, nj);
+    if (bad_records && !opt->quiet && mpi_rank == 0)
+        fprintf(stderr,
+                "spurdyn %s: %ld journal record%s damaged or cut short (checksum): %s "
+                "computed again\n",
+                p->what, bad_records, bad_records == 1 ? " was" : "s were",
+                bad_records == 1 ? "its point is" : "their points are");
+    bool bad = fflush(keep) != 0;
+    bad |= fsync(fileno(keep)) != 0;
+    bad |= fclose(keep) != 0;
+    if (bad || rc || rename(tmp, path)) {
+        if (!rc)
+            fprintf(stderr, "spurdyn: error: cannot write the journal %s: %s\n", path,
+                    strerror(errno));
+        unlink(tmp);
+        return rc ? rc : EXIT_RUNTIME;
+    }
+    *journal = fopen(path, "a");
+    if (!*journal) {
+        fprintf(stderr, "spurdyn: error: cannot append to the journal %s: %s\n", path,
+                strerror(errno));
+        return EXIT_INPUT;
+    }
+    return EXIT_OK;
+}
+
 int cli_points_run(const cli_options *opt, const spurdyn_study *study, const char *out_dir,
                    cli_points *p, bool *is_root)
 {
@@ -344,69 +412,8 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
 #endif
     int rc = EXIT_OK;
     char path[1200];
-    if (out_dir) {
-        char err[300];
-        if (spurdyn_output_mkdir(out_dir, err, sizeof err)) {
-            fprintf(stderr, "spurdyn: error: %s\n", err);
-            rc = EXIT_INPUT;
-            goto out;
-        }
-        char header[200];
-        journal_header(p, study, header, sizeof header);
-        /* every rank's journal: the points of earlier runs on any number of ranks */
-        rank_journal_path(out_dir, mpi_rank, path, sizeof path);
-        size_t nj;
-        char **journals = journal_files(out_dir, &nj);
-        /* this rank's journal is rewritten with its good lines, through a
-         * temporary file of our own name (never a user's file) */
-        char tmp[1300];
-        snprintf(tmp, sizeof tmp, "%s/.run.journal-XXXXXX", out_dir);
-        int fd = mkstemp(tmp);
-        FILE *keep = fd >= 0 ? fdopen(fd, "w") : NULL;
-        if (!keep) {
-            fprintf(stderr, "spurdyn: error: cannot write a journal in %s: %s\n", out_dir,
-                    strerror(errno));
-            if (fd >= 0) {
-                close(fd);
-                unlink(tmp);
-            }
-            free_files(journals, nj);
-            rc = EXIT_INPUT;
-            goto out;
-        }
-        fputs(header, keep);
-        long bad_records = 0;
-        for (size_t i = 0; i < nj && !rc; i++) {
-            /* only this rank's own journal is rewritten */
-            bool own = !strcmp(journals[i], path);
-            rc = journal_read(journals[i], header, p, done, own ? keep : NULL, &bad_records);
-        }
-        free_files(journals, nj);
-        if (bad_records && !opt->quiet && mpi_rank == 0)
-            fprintf(stderr,
-                    "spurdyn %s: %ld journal record%s damaged or cut short (checksum): %s "
-                    "computed again\n",
-                    p->what, bad_records, bad_records == 1 ? " was" : "s were",
-                    bad_records == 1 ? "its point is" : "their points are");
-        bool bad = fflush(keep) != 0;
-        bad |= fsync(fileno(keep)) != 0;
-        bad |= fclose(keep) != 0;
-        if (bad || rc || rename(tmp, path)) {
-            if (!rc)
-                fprintf(stderr, "spurdyn: error: cannot write the journal %s: %s\n", path,
-                        strerror(errno));
-            unlink(tmp);
-            rc = rc ? rc : EXIT_RUNTIME;
-            goto out;
-        }
-        r.journal = fopen(path, "a");
-        if (!r.journal) {
-            fprintf(stderr, "spurdyn: error: cannot append to the journal %s: %s\n", path,
-                    strerror(errno));
-            rc = EXIT_INPUT;
-            goto out;
-        }
-    }
+    if (out_dir && (rc = journal_open(opt, study, out_dir, p, done, path, sizeof path, &r.journal)))
+        goto out;
     /* the k-th unfinished point goes to rank k mod size */
     long k = 0;
     for (long i = 0; i < p->npoints; i++) {
