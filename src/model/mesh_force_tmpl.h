@@ -30,6 +30,8 @@
  *                   KDETAIL_END(d, ksum)
  *                   (d may be NULL; left undefined: no record, and no
  *                   edot_add unless KEDOT_ADD is 1)
+ * The relief branches of the event functions come from the constants'
+ * relief fields (spurdyn_relief_view_branches' arithmetic).
  * Every operation is the same for each element, in the same order, so a
  * lane's numbers are the scalar path's bit for bit (built without fused
  * multiply-adds). No include guard: included once per value type. */
@@ -115,6 +117,30 @@ static inline __attribute__((always_inline)) void KFN(motion)(const KC *c, const
     dy[9] = (tw2 - c->load_torque) * c->inv_I3;
     dy[10] = (F - c->cb0 * y[10] - c->kb0 * y[4]) * c->inv_m0;
     dy[11] = (-F - c->cb1 * y[11] - c->kb1 * y[5]) * c->inv_m1;
+}
+
+/* The event functions at (t, y) in the segment, f = t / T_m - its cycle:
+ * each pair's separation delta - e_j at its roll (e_j with the
+ * eccentricity ecc), 1 in slots with no pair (never a crossing), then the
+ * back flanks' delta + B in g[nslots]: where one changes sign the mesh
+ * force jumps. */
+static inline __attribute__((always_inline)) void
+KFN(separations)(const KC *c, const KS *s, int npairs, int nslots, KT delta, KT f, KT ecc, KT *g)
+{
+    const KM p2 = c->relief_power == 2.0;
+    for (int j = 0; j < nslots; j++) {
+        if (j >= npairs) {
+            g[j] = KSPLAT(1.0);
+            continue;
+        }
+        const KT roll = c->roll_A + (f + j) * c->base_pitch;
+        const KT xE = (roll - c->relief_from_E) / c->relief_length;
+        const KT xA = (c->relief_to_A - roll) / c->relief_length;
+        const KT bE = KSEL(p2, xE * xE, xE), bA = KSEL(p2, xA * xA, xA);
+        const KT gj = delta - (KRW0(s, j) * bE + KRW1(s, j) * bA + KOFF(s, j) + ecc);
+        g[j] = KSEL(KIN(s, j), gj, KSPLAT(1.0));
+    }
+    g[nslots] = delta + c->backlash;
 }
 
 /* the next instance defines its own */

@@ -549,37 +549,13 @@ void spurdyn_model_run_start(spurdyn_model_run *run, double t)
     model_set_segment(run, t - 1e-7 * run->model->T_m);
 }
 
-/* Separation of each pair in the segment (delta - e_j) and of the back
- * flanks (delta + B): where they change sign the force jumps. */
-static void events(double t, const double *y, double *g, void *ctx)
-{
-    const spurdyn_model_run *run = ctx;
-    const spurdyn_model *m = run->model;
-    const double delta = m->rb1 * y[1] - m->rb2 * y[2] + y[5] - y[4];
-    const double f = t * m->inv_T_m - (double)run->seg_cycle;
-    double ecc = 0.0;
-    if (m->has_ecc)
-        ecc = m->ecc[0] * sin(m->Omega * t) + m->ecc[1] * sin(m->Omega2 * t);
-    for (int j = 0; j < m->np; j++) {
-        if (j >= run->seg_pairs) {
-            g[j] = 1.0;
-            continue;
-        }
-        double br[4];
-        spurdyn_relief_view_branches(&m->rview, m->A + (f + j) * m->pb, br);
-        const double *rw = run->seg_relief[j];
-        g[j] = delta - (rw[0] * br[0] + rw[1] * br[2] + run->seg_offset[j] + ecc);
-    }
-    g[m->np] = delta + m->sys.backlash;
-}
-
 void spurdyn_model_system(spurdyn_model_run *run, spurdyn_ode_system *sys)
 {
     sys->dim = run->dim;
     sys->rhs = spurdyn_model_run_fast(run) ? model_rhs_cached : spurdyn_model_rhs;
     sys->next_breakpoint = next_breakpoint;
     sys->nevents = run->model->np + 1;
-    sys->events = events;
+    sys->events = model_events;
     sys->segment = segment;
     sys->ctx = run;
     sys->split = NULL;

@@ -47,6 +47,10 @@ struct spurdyn_model {
 
 /* Sets the run's segment to the one around t_mid (model.c). */
 void model_set_segment(spurdyn_model_run *run, double t_mid);
+
+/* The event functions of the ODE system (src/model/rhs.c): the pairs'
+ * separations in the segment and the back flanks'. */
+void model_events(double t, const double *y, double *g, void *ctx);
 /* The right-hand side on the grid cache's fast path, else the general one
  * (rhs.c). */
 int model_rhs_cached(double t, const double *y, double *dydt, void *ctx);

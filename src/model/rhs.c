@@ -26,6 +26,19 @@
 #define KPAIR(row, j, f) ((row)[CACHE_STRIDE * (j) + ((f) ? (f) + 1 : 0)])
 #include "mesh_force_tmpl.h"
 
+void model_events(double t, const double *y, double *g, void *ctx)
+{
+    const spurdyn_model_run *run = ctx;
+    const spurdyn_model *m = run->model;
+    const spurdyn_model_lane *c = &m->lane;
+    const double delta = c->rb1 * y[1] - c->rb2 * y[2] + y[5] - y[4];
+    double ecc = 0.0;
+    if (m->has_ecc)
+        ecc = m->ecc[0] * sin(m->Omega * t) + m->ecc[1] * sin(m->Omega2 * t);
+    separations_1(c, run, run->seg_pairs, m->np, delta, t * c->inv_T_m - (double)run->seg_cycle,
+                  ecc, g);
+}
+
 /* The equations of motion (docs/model.md) for a given mesh force F. */
 static inline __attribute__((always_inline)) void motion(const spurdyn_model *m, const double *y,
                                                          double F, double *dydt)

@@ -2,8 +2,7 @@
  * or 8) and KERNEL_NAME defined. Every vector operation acts on the lanes;
  * the mesh force and the equations of motion are the scalar path's own
  * (src/model/mesh_force_tmpl.h), the rest repeats the scalar path's
- * statements (the events of src/model/model.c, rk4_impl of
- * src/solver/integrator.c) in the same order.
+ * statements (rk4_impl of src/solver/integrator.c) in the same order.
  * Built with -ffp-contract=off: no fused multiply-adds, so each operation
  * rounds as the scalar one does. */
 #include <math.h>
@@ -160,26 +159,11 @@ static inline __attribute__((always_inline)) void rhs(const lane_pack *p, const 
     }
 }
 
-/* The event functions at (t, y): events() of model.c. */
+/* The event functions at (t, y): the scalar path's (mesh_force_tmpl.h). */
 static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y, vd *g)
 {
-    const vd delta = delta_of(c, y, 1, 2, 5, 4);
-    const vd f = t * c->inv_T_m - c->cycle;
-    const vm p2 = V(p->relief_power) == 2.0;
-    const vd len = V(p->relief_length), from_E = V(p->relief_from_E), to_A = V(p->relief_to_A);
-    for (int j = p->jmax; j < LANE_PAIRS; j++)
-        g[j] = splat(1.0); /* no lane has a pair in these slots */
-    for (int j = 0; j < p->jmax; j++) {
-        /* spurdyn_relief_view_branches() at the slot's roll */
-        const vd roll = V(p->roll_A) + (f + j) * V(p->base_pitch);
-        const vd xE = (roll - from_E) / len;
-        const vd xA = (to_A - roll) / len;
-        const vd bE = sel(p2, xE * xE, xE), bA = sel(p2, xA * xA, xA);
-        const double ecc = 0.0;
-        const vd gj = delta - (c->rw0[j] * bE + c->rw1[j] * bA + c->offset[j] + ecc);
-        g[j] = sel(splat(j) < c->pairs, gj, splat(1.0));
-    }
-    g[LANE_PAIRS] = delta + c->backlash;
+    separations_lanes(c, c, p->jmax, LANE_PAIRS, delta_of(c, y, 1, 2, 5, 4),
+                      t * c->inv_T_m - c->cycle, splat(0.0), g);
 }
 
 /* spurdyn_model_output_at inside the step's segment: mesh_force_impl on the
