@@ -8,7 +8,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "design.h" /* tests/design.h: a case A design from overrides */
+#include "design.h"          /* tests/design.h: a case A design from overrides */
+#include "model/model_run.h" /* the right-hand side itself: internals */
 #include "spurdyn/simulate.h"
 #include "timing.h" /* bench_now, bench_best_eval */
 

@@ -20,6 +20,7 @@ spurdyn_sources = files(
   'sim/shooting.c',
   'sim/simulate.c',
   'sim/batch.c',
+  'sim/trajectory.c',
   'case/case.c',
   'signal/signal.c',
   'nonlinear/nonlinear.c',

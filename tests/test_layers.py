@@ -36,15 +36,18 @@ LAYERS = [
 
 HEADER_MODULE = {"status": "core", "simulate": "sim", "version": "core"}
 
-# module -> private headers of another module it may include: the lane
-# kernels read the model's constants and share its mesh force template
+# module -> private headers of another module it may include: sim runs the
+# model (its run state), and the lane kernels read the model's constants
+# and share its mesh force template
 SHARED_PRIVATE = {
-    "sim": {"model/model_lanes.h", "model/mesh_force_tmpl.h"},
+    "sim": {"model/model_lanes.h", "model/mesh_force_tmpl.h", "model/model_run.h"},
 }
 
 # test or benchmark file -> the private headers it may include
 INTERNAL = {
     "tests/test_mesh.c": {"mesh_internal.h"},
+    "tests/test_model.c": {"model/model_run.h"},
+    "bench/bench_sim.c": {"model/model_run.h"},
     "tests/test_optim.c": {"schedule.h", "ipopt_fd.h"},
     "tests/fuzz/fuzz_journal.c": {"journal_record.h"},
     "bench/bench_mesh.c": {"mesh_internal.h"},

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 
 #include "design.h"
+#include "model/model_run.h" /* the run state and the outputs at a point: internals */
 #include "tap.h"
 
 #define SETS(...) ((const char *const[]){__VA_ARGS__, NULL})

@@ -155,6 +155,29 @@ spurdyn_status spurdyn_simulate(const spurdyn_model *m, const spurdyn_sim_settin
                                 const double *y0, spurdyn_sim_result *result,
                                 spurdyn_sim_record *record, double *y_end);
 
+/* ---- one trajectory, step by step ----------------------------------------
+ * A model's equations of motion as an ODE system for the settings' solver,
+ * for tools that integrate it themselves (Poincare sections, Lyapunov
+ * exponents): with the grid cache of spurdyn_simulate where its fixed RK4
+ * steps allow, so the same steps give the same numbers. With quadratures,
+ * the state's SPURDYN_STATE_DIM values are followed by the integrals of
+ * yddot_1^2, yddot_2^2, the time without drive-side contact and delta. */
+typedef struct spurdyn_trajectory spurdyn_trajectory;
+
+spurdyn_status spurdyn_trajectory_create(const spurdyn_model *m, const spurdyn_sim_settings *s,
+                                         bool quadratures, spurdyn_trajectory **out);
+void spurdyn_trajectory_destroy(spurdyn_trajectory *tr);
+/* Values of the integrated vector: SPURDYN_STATE_DIM, 4 more with the
+ * quadratures. */
+size_t spurdyn_trajectory_dim(const spurdyn_trajectory *tr);
+/* Steps per mesh period (spurdyn_sim_steps_per_mesh). */
+int spurdyn_trajectory_steps_per_mesh(const spurdyn_trajectory *tr);
+/* Starts (or restarts) the trajectory at t: jumps at t itself are taken by
+ * the first step from t. */
+void spurdyn_trajectory_start(spurdyn_trajectory *tr, double t);
+/* The ODE system; valid while the trajectory lives. */
+void spurdyn_trajectory_system(spurdyn_trajectory *tr, spurdyn_ode_system *sys);
+
 /* ---- lane-batched evaluation ----------------------------------------------
  * A batch engine steps up to 8 designs at once through the same fixed-step
  * RK4 grid, one design per vector lane (structure of arrays); a lane whose

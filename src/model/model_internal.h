@@ -8,6 +8,7 @@
 #include <stdbool.h>
 
 #include "model_lanes.h"
+#include "model_run.h"
 #include "spurdyn/model.h"
 
 #define MAX_PAIRS    SPURDYN_CACHE_PAIRS

@@ -26,10 +26,6 @@ static void model_scales(const spurdyn_model *m, double scale[SPURDYN_STATE_DIM]
     }
 }
 
-typedef struct rec_ctx {
-    spurdyn_model_run *run;
-} rec_ctx;
-
 /* An observer that ends an advance when the stop flag (ctx) is raised. */
 static int stop_observer(double t, const double *y, void *ctx)
 {
@@ -53,19 +49,15 @@ spurdyn_status spurdyn_poincare(const spurdyn_model *m, const spurdyn_sim_settin
     spurdyn_model_info info;
     spurdyn_model_info_get(m, &info);
     const double T = info.mesh_period;
-    const int N = spurdyn_sim_steps_per_mesh(m, s);
-    double *cache = NULL;
-    if (s->solver.method == SPURDYN_SOLVER_RK4 && N <= SPURDYN_SIM_CACHE_STEPS &&
-        !(cache = malloc(sizeof(double) * spurdyn_model_cache_size(N))))
-        return SPURDYN_ERR_NOMEM;
-    spurdyn_model_run run;
-    spurdyn_model_run_init(&run, m, SPURDYN_AUX_RMS, 0.0, 0, NULL);
-    if (cache)
-        spurdyn_model_run_cache(&run, N, cache);
+    spurdyn_trajectory *tr;
+    spurdyn_status st = spurdyn_trajectory_create(m, s, true, &tr);
+    if (st)
+        return st;
+    const int N = spurdyn_trajectory_steps_per_mesh(tr);
     spurdyn_ode_system sys;
-    spurdyn_model_system(&run, &sys);
+    spurdyn_trajectory_system(tr, &sys);
     spurdyn_integrator *it = NULL;
-    spurdyn_status st = spurdyn_integrator_create(&s->solver, run.dim, &it);
+    st = spurdyn_integrator_create(&s->solver, spurdyn_trajectory_dim(tr), &it);
     double y[SPURDYN_STATE_DIM + 4] = {0};
     if (y0)
         memcpy(y, y0, sizeof(double) * SPURDYN_STATE_DIM);
@@ -85,7 +77,7 @@ spurdyn_status spurdyn_poincare(const spurdyn_model *m, const spurdyn_sim_settin
      !(fabs(mi.base_radius[0] * (q)[1] - mi.base_radius[1] * (q)[2] + (q)[5] - (q)[4]) < 0.01))
     if (!st && DIVERGED(y))
         st = SPURDYN_ERR_NUMERIC;
-    spurdyn_model_run_start(&run, t);
+    spurdyn_trajectory_start(tr, t);
     for (int i = SPURDYN_STATE_DIM; i < SPURDYN_STATE_DIM + 4; i++)
         y[i] = 0.0;
     double scale[SPURDYN_STATE_DIM];
@@ -110,15 +102,16 @@ spurdyn_status spurdyn_poincare(const spurdyn_model *m, const spurdyn_sim_settin
         }
     }
     if (!st && res) {
-        res->rms_accel = sqrt(y[run.off_rms] / (npoints * T));
-        res->contact_loss = y[run.off_rms + 2] / (npoints * T);
+        /* the quadratures after the state: int yddot_1^2, ..., int [no contact] */
+        res->rms_accel = sqrt(y[SPURDYN_STATE_DIM] / (npoints * T));
+        res->contact_loss = y[SPURDYN_STATE_DIM + 2] / (npoints * T);
         res->spread = spread;
     }
 #undef DIVERGED
     if (!st && y_end)
         memcpy(y_end, y, sizeof(double) * SPURDYN_STATE_DIM);
     spurdyn_integrator_destroy(it);
-    free(cache);
+    spurdyn_trajectory_destroy(tr);
     return st;
 }
 
@@ -363,24 +356,20 @@ spurdyn_status spurdyn_model_lyapunov(const spurdyn_model *m, const spurdyn_sim_
     } else {
         spurdyn_model_static_state(m, 0.0, y);
     }
-    spurdyn_model_run ra, rb;
-    spurdyn_model_run_init(&ra, m, 0, 0.0, 0, NULL);
-    spurdyn_model_run_init(&rb, m, 0, 0.0, 0, NULL);
-    double *cache = NULL;
-    const int N = spurdyn_sim_steps_per_mesh(m, sim);
-    if (sim->solver.method == SPURDYN_SOLVER_RK4 && N <= SPURDYN_SIM_CACHE_STEPS) {
-        if (!(cache = malloc(sizeof(double) * spurdyn_model_cache_size(N))))
-            return SPURDYN_ERR_NOMEM;
-        spurdyn_model_run_cache(&ra, N, cache);
-        rb.cache_n = ra.cache_n;
-        rb.cache = ra.cache;
+    /* the trajectory and its neighbour */
+    spurdyn_trajectory *ta = NULL, *tb = NULL;
+    if ((st = spurdyn_trajectory_create(m, sim, false, &ta)) ||
+        (st = spurdyn_trajectory_create(m, sim, false, &tb))) {
+        spurdyn_trajectory_destroy(ta);
+        return st;
     }
+    const int N = spurdyn_trajectory_steps_per_mesh(ta);
     double t0 = transient * info.mesh_period;
-    spurdyn_model_run_start(&ra, t0);
-    spurdyn_model_run_start(&rb, t0);
+    spurdyn_trajectory_start(ta, t0);
+    spurdyn_trajectory_start(tb, t0);
     spurdyn_ode_system sa, sb;
-    spurdyn_model_system(&ra, &sa);
-    spurdyn_model_system(&rb, &sb);
+    spurdyn_trajectory_system(ta, &sa);
+    spurdyn_trajectory_system(tb, &sb);
     double scale[SPURDYN_STATE_DIM];
     model_scales(m, scale);
     rigid_ctx rc;
@@ -400,6 +389,7 @@ spurdyn_status spurdyn_model_lyapunov(const spurdyn_model *m, const spurdyn_sim_
                                     .scale = scale,
                                     .stop = sim->stop};
     st = spurdyn_lyapunov_ode(&sa, &sb, &sim->solver, t0, y, &ls, lambda, history);
-    free(cache);
+    spurdyn_trajectory_destroy(ta);
+    spurdyn_trajectory_destroy(tb);
     return st;
 }

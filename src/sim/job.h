@@ -6,6 +6,7 @@
 #ifndef SPURDYN_SIM_JOB_H
 #define SPURDYN_SIM_JOB_H
 
+#include "model/model_run.h"
 #include "spurdyn/simulate.h"
 
 enum {

@@ -16,6 +16,7 @@
 #define SPURDYN_SIM_LANES_H
 
 #include "model/model_lanes.h"
+#include "model/model_run.h"
 #include "spurdyn/model.h"
 
 enum {
