@@ -124,10 +124,10 @@ typedef struct spurdyn_design {
 
 /* One evaluated point. */
 typedef struct spurdyn_eval {
-    double objective; /* in the objective's unit; +INFINITY if it failed */
-    bool feasible;    /* passed every geometry constraint */
-    bool converged;   /* every simulation reached steady state */
-    char reason[160]; /* why infeasible or failed */
+    double objective;                 /* in the objective's unit; +INFINITY if it failed */
+    bool feasible;                    /* passed every geometry constraint */
+    bool converged;                   /* every simulation reached steady state */
+    char reason[SPURDYN_MESSAGE_MAX]; /* why infeasible or failed */
 } spurdyn_eval;
 
 typedef struct spurdyn_optim_result {
@@ -137,7 +137,8 @@ typedef struct spurdyn_optim_result {
     long unconverged; /* evaluations of the search whose simulation did not settle */
     long failed;      /* evaluations that were infeasible or whose simulation failed */
     char status[96];
-    char reasons[320]; /* why they failed, kinds counted, most frequent first ("" if none) */
+    char reasons[SPURDYN_MESSAGE_MAX]; /* why they failed, kinds counted, most frequent first ("" if
+                                          none) */
 } spurdyn_optim_result;
 
 /* Progress: evaluations so far, the best feasible objective, elapsed s. */

@@ -20,21 +20,22 @@ extern "C" {
 typedef struct spurdyn_output spurdyn_output;
 
 /* Creates dir (and its parents) if needed and a staging folder inside it.
- * On failure returns SPURDYN_ERR_IO and a sentence in err. */
-spurdyn_status spurdyn_output_begin(const char *dir, spurdyn_output **out, char *err,
-                                    size_t err_size);
-/* Creates dir and its parents if needed (SPURDYN_ERR_IO and a sentence in
- * err if it cannot). */
-spurdyn_status spurdyn_output_mkdir(const char *dir, char *err, size_t err_size);
+ * On failure returns SPURDYN_ERR_IO with the reason in diag (may be NULL). */
+spurdyn_status spurdyn_output_begin(const char *dir, spurdyn_output **out,
+                                    spurdyn_diagnostic *diag);
+/* Creates dir and its parents if needed (SPURDYN_ERR_IO and the reason in
+ * diag if it cannot). */
+spurdyn_status spurdyn_output_mkdir(const char *dir, spurdyn_diagnostic *diag);
 
-/* Why the last write into the output failed: the file and the reason (a
+/* Why the last write into the output failed: the message of the handle's
+ * diagnostic (whose key is the file), naming the file and the reason (a
  * full disk, a file-size limit, a plotting failure). */
 const char *spurdyn_output_error(const spurdyn_output *o);
 
 /* Moves every staged file into the folder and destroys the handle: the
  * whole set, or (a target in the way, a rename failing) nothing changes,
- * with the reason in err. */
-spurdyn_status spurdyn_output_commit(spurdyn_output *o, char *err, size_t err_size);
+ * with the reason in diag (key: the file). */
+spurdyn_status spurdyn_output_commit(spurdyn_output *o, spurdyn_diagnostic *diag);
 /* Removes the staged files (and the folders begin created, if empty) and
  * destroys the handle (NULL is accepted). */
 void spurdyn_output_abort(spurdyn_output *o);

@@ -109,14 +109,14 @@ typedef struct spurdyn_sim_result {
     double step_phase;    /* omega_max h of those steps [rad] */
     double step_error;    /* the accuracy check's estimate of the relative error (RK4) */
     int step_refinements; /* times the check doubled the steps */
-    char reason[200];     /* why a run failed or did not converge */
+    char reason[SPURDYN_MESSAGE_MAX]; /* why a run failed or did not converge */
     spurdyn_shooting_outcome shooting;
-    int shooting_attempts;     /* at 1, 4, 16, ... times solver.shooting_transient */
-    int shooting_period;       /* k of the shot period-k orbit (steady period = k periods) */
-    int newton_iterations;     /* of the last shooting attempt */
-    double floquet_max;        /* largest |multiplier| but the neutral rigid-body ones */
-    double linear_mismatch;    /* the transient's last period against the linearised orbit */
-    char shooting_reason[160]; /* why the (last) attempt that fell back did */
+    int shooting_attempts;  /* at 1, 4, 16, ... times solver.shooting_transient */
+    int shooting_period;    /* k of the shot period-k orbit (steady period = k periods) */
+    int newton_iterations;  /* of the last shooting attempt */
+    double floquet_max;     /* largest |multiplier| but the neutral rigid-body ones */
+    double linear_mismatch; /* the transient's last period against the linearised orbit */
+    char shooting_reason[SPURDYN_MESSAGE_MAX]; /* why the (last) attempt that fell back did */
 } spurdyn_sim_result;
 
 /* Optional time series of the window's first window_revolutions pinion

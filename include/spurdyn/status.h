@@ -40,6 +40,11 @@ typedef enum spurdyn_status {
 const char *spurdyn_status_name(spurdyn_status status);
 const char *spurdyn_status_message(spurdyn_status status);
 
+/* The longest sentence spurdyn gives for why something failed, with its
+ * terminating zero: a diagnostic's message and every result's reason have
+ * this size, so one is copied into another whole. */
+#define SPURDYN_MESSAGE_MAX 320
+
 /* Where and why an input was rejected. line is 0 when the input did not come
  * from a text line (a --set override, a parameter struct). key is
  * "section.key" or a parameter name, or a comma-separated list of the keys
@@ -48,7 +53,7 @@ const char *spurdyn_status_message(spurdyn_status status);
 typedef struct spurdyn_diagnostic {
     int line;
     char key[160];
-    char message[320];
+    char message[SPURDYN_MESSAGE_MAX];
 } spurdyn_diagnostic;
 
 /* Clears a diagnostic (NULL is accepted and ignored). */

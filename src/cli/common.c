@@ -421,10 +421,11 @@ int cli_stopped(const cli_options *opt)
 int cli_write_outputs(const cli_options *opt, const spurdyn_study *study, cli_stage_fn stage,
                       const void *ctx)
 {
-    char err[512];
+    spurdyn_diagnostic diag;
+    spurdyn_diagnostic_clear(&diag);
     spurdyn_output *out;
-    if (spurdyn_output_begin(opt->out_dir, &out, err, sizeof err)) {
-        fprintf(stderr, "spurdyn: error: --out %s: %s\n", opt->out_dir, err);
+    if (spurdyn_output_begin(opt->out_dir, &out, &diag)) {
+        fprintf(stderr, "spurdyn: error: --out %s: %s\n", opt->out_dir, diag.message);
         return EXIT_INPUT;
     }
     if (stage(out, ctx) || write_provenance(opt, study, out)) {
@@ -433,8 +434,8 @@ int cli_write_outputs(const cli_options *opt, const spurdyn_study *study, cli_st
         spurdyn_output_abort(out);
         return EXIT_RUNTIME;
     }
-    if (spurdyn_output_commit(out, err, sizeof err)) {
-        fprintf(stderr, "spurdyn: error: %s\n", err);
+    if (spurdyn_output_commit(out, &diag)) {
+        fprintf(stderr, "spurdyn: error: %s\n", diag.message);
         return EXIT_RUNTIME;
     }
     return EXIT_OK;

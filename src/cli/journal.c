@@ -324,9 +324,10 @@ static int journal_open(const cli_options *opt, const spurdyn_study *study, cons
                         FILE **journal)
 {
     int rc = EXIT_OK;
-    char err[300];
-    if (spurdyn_output_mkdir(out_dir, err, sizeof err)) {
-        fprintf(stderr, "spurdyn: error: %s\n", err);
+    spurdyn_diagnostic diag;
+    spurdyn_diagnostic_clear(&diag);
+    if (spurdyn_output_mkdir(out_dir, &diag)) {
+        fprintf(stderr, "spurdyn: error: %s\n", diag.message);
         return EXIT_INPUT;
     }
     char header[200];

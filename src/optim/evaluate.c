@@ -161,7 +161,7 @@ static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, i
     const int ndraws = p->draw_statistic == SPURDYN_DRAWS_NONE ? 1 : p->draws;
     const int npts = p->npoints > 0 ? p->npoints : 1;
     const int n = ndraws * npts, N = m * n;
-    enum { RS = 160 };
+    enum { RS = SPURDYN_MESSAGE_MAX };
     double *val = malloc(sizeof(double) * (size_t)N * 2);
     spurdyn_case *cs = malloc(sizeof *cs * (size_t)N);
     spurdyn_case_run *runs = calloc((size_t)N, sizeof *runs);
@@ -209,7 +209,7 @@ static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, i
     /* in case order, as one simulation after another would give */
     for (int e = 0; e < m; e++) {
         bool feas = true, conv = true;
-        char reason[160] = "";
+        char reason[SPURDYN_MESSAGE_MAX] = "";
         for (int i = e * n; i < (e + 1) * n; i++) {
             bool f = false, cv = false;
             const char *w = pre_why + (size_t)i * RS;
@@ -221,7 +221,7 @@ static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, i
                 w = failed ? spurdyn_status_message(failed) : runs[k].why.message;
             }
             if ((!f || !cv) && !reason[0])
-                snprintf(reason, sizeof reason, "%.150s", w);
+                snprintf(reason, sizeof reason, "%s", w);
             feas = feas && f;
             conv = conv && cv;
         }

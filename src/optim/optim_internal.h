@@ -63,7 +63,7 @@ enum { TALLY_KINDS = 4 };
 typedef struct reason_tally {
     int n;
     long count[TALLY_KINDS];
-    char key[TALLY_KINDS][64], example[TALLY_KINDS][160];
+    char key[TALLY_KINDS][64], example[TALLY_KINDS][SPURDYN_MESSAGE_MAX];
 } reason_tally;
 
 void optim_tally_add(reason_tally *t, const char *reason, long count);

@@ -26,7 +26,7 @@ struct spurdyn_output {
      * the output is abandoned and they are empty */
     int ncreated;
     char created[MAX_CREATED][1024];
-    char error[1400]; /* why the last operation failed: the file and the reason */
+    spurdyn_diagnostic error; /* why the last operation failed: key the file, and the reason */
 };
 
 /* Creates dir and its missing parents; each folder it created goes to
@@ -76,43 +76,43 @@ static void remove_created(spurdyn_output *o)
 static spurdyn_status failed(spurdyn_output *o, const char *what, const char *name)
 {
     const int e = errno;
-    snprintf(o->error, sizeof o->error, "%s %s/%s: %s", what, o->dir, name,
-             e ? strerror(e) : "unknown reason");
-    return SPURDYN_ERR_IO;
+    return spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_IO, name, "%s %s/%s: %s", what, o->dir,
+                                  name, e ? strerror(e) : "unknown reason");
 }
 
-spurdyn_status spurdyn_output_mkdir(const char *dir, char *err, size_t err_size)
+spurdyn_status spurdyn_output_mkdir(const char *dir, spurdyn_diagnostic *diag)
 {
     if (!dir || !*dir || mkdir_p(dir, NULL, NULL)) {
-        snprintf(err, err_size, "cannot create output folder '%s': %s", dir ? dir : "",
-                 dir && *dir ? strerror(errno) : "empty name");
-        return SPURDYN_ERR_IO;
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_IO, "",
+                                      "cannot create output folder '%s': %s", dir ? dir : "",
+                                      dir && *dir ? strerror(errno) : "empty name");
     }
     return SPURDYN_OK;
 }
 
-spurdyn_status spurdyn_output_begin(const char *dir, spurdyn_output **out, char *err,
-                                    size_t err_size)
+spurdyn_status spurdyn_output_begin(const char *dir, spurdyn_output **out, spurdyn_diagnostic *diag)
 {
     *out = NULL;
     spurdyn_output *o = calloc(1, sizeof *o);
     if (!o)
         return SPURDYN_ERR_NOMEM;
     if (!dir || !*dir || strlen(dir) >= sizeof o->dir - 1) {
-        snprintf(err, err_size, "output folder name is empty or too long");
         free(o);
-        return SPURDYN_ERR_IO;
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_IO, "",
+                                      "output folder name is empty or too long");
     }
     snprintf(o->dir, sizeof o->dir, "%s", dir);
     if (mkdir_p(o->dir, o->created, &o->ncreated)) {
-        snprintf(err, err_size, "cannot create output folder '%s': %s", dir, strerror(errno));
+        spurdyn_diagnostic_set(diag, SPURDYN_ERR_IO, "", "cannot create output folder '%s': %s",
+                               dir, strerror(errno));
         remove_created(o);
         free(o);
         return SPURDYN_ERR_IO;
     }
     snprintf(o->stage, sizeof o->stage, "%s/.spurdyn-tmp-XXXXXX", o->dir);
     if (!mkdtemp(o->stage)) {
-        snprintf(err, err_size, "cannot write in output folder '%s': %s", dir, strerror(errno));
+        spurdyn_diagnostic_set(diag, SPURDYN_ERR_IO, "", "cannot write in output folder '%s': %s",
+                               dir, strerror(errno));
         remove_created(o);
         free(o);
         return SPURDYN_ERR_IO;
@@ -123,7 +123,7 @@ spurdyn_status spurdyn_output_begin(const char *dir, spurdyn_output **out, char 
 
 const char *spurdyn_output_error(const spurdyn_output *o)
 {
-    return o && o->error[0] ? o->error : "the outputs could not be written";
+    return o && o->error.message[0] ? o->error.message : "the outputs could not be written";
 }
 
 static const char *staged(spurdyn_output *o, const char *name)
@@ -138,9 +138,8 @@ static spurdyn_status add_file(spurdyn_output *o, const char *name)
         if (!strcmp(o->files[i], name))
             return SPURDYN_OK;
     if (o->nfiles >= MAX_FILES || strlen(name) >= sizeof o->files[0] || strchr(name, '/')) {
-        snprintf(o->error, sizeof o->error, "cannot stage '%s': too many files or a bad name",
-                 name);
-        return SPURDYN_ERR_INVALID_ARG;
+        return spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_INVALID_ARG, name,
+                                      "cannot stage '%s': too many files or a bad name", name);
     }
     snprintf(o->files[o->nfiles++], sizeof o->files[0], "%s", name);
     return SPURDYN_OK;
@@ -150,7 +149,7 @@ static spurdyn_status add_file(spurdyn_output *o, const char *name)
  * first (a folder or special file in the way fails before anything moves);
  * a file already there is moved aside into the staging folder, restored if
  * a later rename fails, and deleted once all are in. */
-spurdyn_status spurdyn_output_commit(spurdyn_output *o, char *err, size_t err_size)
+spurdyn_status spurdyn_output_commit(spurdyn_output *o, spurdyn_diagnostic *diag)
 {
     char src[1300], dst[1200], old[1300];
     bool had[MAX_FILES] = {false};
@@ -159,16 +158,18 @@ spurdyn_status spurdyn_output_commit(spurdyn_output *o, char *err, size_t err_si
         struct stat sb;
         if (lstat(dst, &sb) == 0) {
             if (!S_ISREG(sb.st_mode) && !S_ISLNK(sb.st_mode)) {
-                snprintf(err, err_size,
-                         "cannot replace %s: it is %s, not a file (nothing was written)", dst,
-                         S_ISDIR(sb.st_mode) ? "a folder" : "a special file");
+                spurdyn_diagnostic_set(diag, SPURDYN_ERR_IO, o->files[i],
+                                       "cannot replace %s: it is %s, not a file (nothing was "
+                                       "written)",
+                                       dst, S_ISDIR(sb.st_mode) ? "a folder" : "a special file");
                 spurdyn_output_abort(o);
                 return SPURDYN_ERR_IO;
             }
             had[i] = true;
         } else if (errno != ENOENT) {
-            snprintf(err, err_size, "cannot replace %s: %s (nothing was written)", dst,
-                     strerror(errno));
+            spurdyn_diagnostic_set(diag, SPURDYN_ERR_IO, o->files[i],
+                                   "cannot replace %s: %s (nothing was written)", dst,
+                                   strerror(errno));
             spurdyn_output_abort(o);
             return SPURDYN_ERR_IO;
         }
@@ -181,8 +182,9 @@ spurdyn_status spurdyn_output_commit(spurdyn_output *o, char *err, size_t err_si
         snprintf(dst, sizeof dst, "%s/%s", o->dir, f);
         snprintf(old, sizeof old, "%s/.old-%s", o->stage, f);
         if ((had[moved] && rename(dst, old)) || rename(src, dst)) {
-            snprintf(err, err_size, "cannot move %s into %s: %s (nothing was changed)", f, o->dir,
-                     strerror(errno));
+            spurdyn_diagnostic_set(diag, SPURDYN_ERR_IO, f,
+                                   "cannot move %s into %s: %s (nothing was changed)", f, o->dir,
+                                   strerror(errno));
             if (had[moved])
                 rename(old, dst); /* back where it was, if it left */
             st = SPURDYN_ERR_IO;
@@ -266,14 +268,16 @@ spurdyn_status spurdyn_output_manifest(spurdyn_output *o, const char *const *fie
     char *text = json_dumps(m, JSON_INDENT(2) | JSON_PRESERVE_ORDER);
     json_decref(m);
     if (!text) {
-        snprintf(o->error, sizeof o->error, "cannot write manifest.json: out of memory");
+        spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_NOMEM, "manifest.json",
+                               "cannot write manifest.json: out of memory");
         return SPURDYN_ERR_NOMEM;
     }
     size_t n = strlen(text);
     char *line = realloc(text, n + 2);
     if (!line) {
         free(text);
-        snprintf(o->error, sizeof o->error, "cannot write manifest.json: out of memory");
+        spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_NOMEM, "manifest.json",
+                               "cannot write manifest.json: out of memory");
         return SPURDYN_ERR_NOMEM;
     }
     line[n] = '\n';
@@ -468,15 +472,13 @@ static spurdyn_status draw_in_child(spurdyn_output *o, const char *name, const c
     if (WIFEXITED(ws) && WEXITSTATUS(ws) == 0)
         return SPURDYN_OK;
     if (WIFSIGNALED(ws))
-        snprintf(o->error, sizeof o->error,
-                 "drawing %s/%s failed: the plotting library died of "
-                 "signal %d (%s)",
-                 o->dir, name, WTERMSIG(ws), strsignal(WTERMSIG(ws)));
-    else
-        snprintf(o->error, sizeof o->error, "drawing %s/%s failed: the plotting library %s", o->dir,
-                 name,
-                 WEXITSTATUS(ws) == 3 ? "wrote no file" : "stopped with an error (see above)");
-    return SPURDYN_ERR_IO;
+        return spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_IO, name,
+                                      "drawing %s/%s failed: the plotting library died of "
+                                      "signal %d (%s)",
+                                      o->dir, name, WTERMSIG(ws), strsignal(WTERMSIG(ws)));
+    return spurdyn_diagnostic_set(
+        &o->error, SPURDYN_ERR_IO, name, "drawing %s/%s failed: the plotting library %s", o->dir,
+        name, WEXITSTATUS(ws) == 3 ? "wrote no file" : "stopped with an error (see above)");
 }
 
 static void draw_figure(const void *what, const char *device, const char *path)
