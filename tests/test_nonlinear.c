@@ -73,6 +73,17 @@ static void gear_periodic(void)
     design_free(&d);
 }
 
+/* Counts the progress calls (seen[0]) and the done counts seen in order
+ * (seen[1]); stops the sweep at the second value. */
+static int count_to_two(void *ctx, const spurdyn_progress *p)
+{
+    long *seen = ctx;
+    seen[0]++;
+    if (p->done == seen[1] + 1 && p->total == 5)
+        seen[1]++;
+    return p->done >= 2;
+}
+
 static void sweeps(void)
 {
     design d;
@@ -91,6 +102,15 @@ static void sweeps(void)
     for (int i = 0; i < 5; i++)
         v[i] = (1400.0 + 50.0 * i) * 2.0 * M_PI / 60.0; /* 1400 .. 1600 rpm */
     spurdyn_sweep_run(&sp, v, 5, dte, rate, rms, loss, NULL, NULL);
+    /* progress after each value (done of total); a non-zero return stops
+     * the sweep there, with the values it has */
+    long seen[2] = {0, 0}; /* calls, and the done counts in order */
+    double rms2[5] = {0};
+    spurdyn_sweep_run(&sp, v, 5, dte, rate, rms2, loss, count_to_two, seen);
+    ok(seen[0] == 2 && seen[1] == 2 && rms2[0] == rms[0] && rms2[1] == rms[1] && rms2[2] == 0.0,
+       "continuation progress: value 1 then 2 of 5; stopping at the 2nd keeps both values and "
+       "runs no more (%ld calls)",
+       seen[0]);
     double spread = 0;
     for (int i = 0; i < 5; i++)
         for (int k = 1; k < 10; k++)

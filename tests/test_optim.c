@@ -516,8 +516,47 @@ static void concurrent_robust_first(void)
  * evaluations; part 2 (OPTIM_SEARCHES), the searches' schedule and
  * concurrency. The two run in parallel. */
 typedef void (*test_fn)(void);
-static const test_fn evaluations[] = {operating_points, ipopt_analytic, brute_force_case_b,
-                                      form_b,           many,           threads};
+/* The progress callback: after each evaluation, counted from 1 in order,
+ * the search's condition and best so far; a non-zero return stops the
+ * search, which ends with its best so far, marked interrupted. */
+typedef struct progress_log {
+    long calls, last_done, stop_at;
+    bool in_order, healthy, best_ok;
+} progress_log;
+
+static int log_progress(void *ctx, const spurdyn_progress *p)
+{
+    progress_log *l = ctx;
+    l->calls++;
+    l->in_order &= p->done == l->last_done + 1 && p->total == 0 && p->elapsed_s >= 0.0;
+    l->healthy &= p->condition == 0;
+    l->best_ok &= isnan(p->best) || isinf(p->best) || p->best > 0.0;
+    l->last_done = p->done;
+    return p->done >= l->stop_at;
+}
+
+static void progress_stops(void)
+{
+    spurdyn_study_config c = study_case(
+        (const char *const[]){"optimise.pitted=false", "optimise.global_evaluations=40",
+                              "optimise.local_evaluations=30", "optimise.threads=1", NULL});
+    spurdyn_optimizer *o;
+    spurdyn_optimizer_create(&c.base, &c.optim, &o, NULL);
+    progress_log l = {.stop_at = 5, .in_order = true, .healthy = true, .best_ok = true};
+    spurdyn_optimizer_set_progress(o, log_progress, &l);
+    spurdyn_optim_result r;
+    spurdyn_status st = spurdyn_optimizer_run(o, 0, &r);
+    /* a search polls the stop once per evaluation: it ends at the 5th */
+    ok(st == SPURDYN_OK && l.calls == 5 && l.in_order && l.healthy && l.best_ok &&
+           !strcmp(r.status, "interrupted") && spurdyn_optimizer_stopped(o),
+       "progress after each evaluation (1, 2, ... in order, healthy, its best so far); stopping "
+       "at the 5th ends the search there, interrupted (%ld calls, status '%s')",
+       l.calls, r.status);
+    spurdyn_optimizer_destroy(o);
+}
+
+static const test_fn evaluations[] = {
+    operating_points, ipopt_analytic, brute_force_case_b, form_b, many, threads, progress_stops};
 /* the rules before the searches, which stall if the rules do */
 static const test_fn searches[] = {schedule_rules, concurrent_in_order, concurrent_robust_first,
                                    direct_pairs,   small_stack,         constraints};

@@ -17,9 +17,6 @@
 extern "C" {
 #endif
 
-/* Progress: called after each unit of work; return nonzero to stop. */
-typedef int (*spurdyn_progress_fn)(void *ctx, int done, int total);
-
 typedef struct spurdyn_poincare_result {
     double rms_accel;    /* RMS of yddot_1 over the recorded periods [m/s^2] */
     double contact_loss; /* share of the recorded time without drive contact */

@@ -141,15 +141,15 @@ typedef struct spurdyn_optim_result {
                                           none) */
 } spurdyn_optim_result;
 
-/* Progress: evaluations so far, the best feasible objective, elapsed s. */
-typedef void (*spurdyn_optim_progress)(void *ctx, long evaluations, double best, double elapsed);
-
 typedef struct spurdyn_optimizer spurdyn_optimizer;
 
 spurdyn_status spurdyn_optimizer_create(const spurdyn_case *base, const spurdyn_optim_params *p,
                                         spurdyn_optimizer **out, spurdyn_diagnostic *diag);
 void spurdyn_optimizer_destroy(spurdyn_optimizer *o);
-void spurdyn_optimizer_set_progress(spurdyn_optimizer *o, spurdyn_optim_progress fn, void *ctx);
+/* Progress after each evaluation (done: evaluations so far, best and
+ * condition of the search that made it); a non-zero return asks the
+ * searches to stop, as spurdyn_optimizer_request_stop. */
+void spurdyn_optimizer_set_progress(spurdyn_optimizer *o, spurdyn_progress_fn fn, void *ctx);
 
 /* Asks a running search to stop at its next evaluation (safe to call from
  * another thread or from a flag a signal handler set); the searches then
@@ -195,9 +195,6 @@ spurdyn_status spurdyn_optimizer_run(spurdyn_optimizer *o, int condition,
  * Returns SPURDYN_ERR_INVALID_ARG or SPURDYN_ERR_NOMEM, else SPURDYN_OK. */
 spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int *cond,
                                           spurdyn_optim_result *out, spurdyn_status *status);
-/* Inside the progress callback: the condition of the evaluation reported. */
-int spurdyn_optimizer_progress_condition(const spurdyn_optimizer *o);
-
 /* Convergence history of the searches so far: evaluation count, objective,
  * best feasible so far. Returns the count; arrays owned by the optimizer. */
 long spurdyn_optimizer_history(const spurdyn_optimizer *o, const double **objective,

@@ -65,6 +65,22 @@ spurdyn_status spurdyn_diagnostic_set(spurdyn_diagnostic *diag, spurdyn_status s
                                       const char *key, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 
+/* How far a long run has come: what a progress callback is handed after
+ * each unit of work (a value of a continuation sweep, an evaluation of a
+ * search). */
+typedef struct spurdyn_progress {
+    long done;        /* units finished */
+    long total;       /* units in all; 0 where not known beforehand (a search) */
+    double elapsed_s; /* since the run started [s] */
+    double best;      /* a search's best feasible objective so far; NAN: none, or no search */
+    int condition;    /* a search's condition of the unit: 0 healthy, 1 pitted, 2 robust */
+} spurdyn_progress;
+
+/* Called after each unit of work, on the thread that did it; a non-zero
+ * return stops the run (a sweep ends with the values it has, a search with
+ * its best so far, marked interrupted). */
+typedef int (*spurdyn_progress_fn)(void *ctx, const spurdyn_progress *p);
+
 #ifdef __cplusplus
 }
 #endif

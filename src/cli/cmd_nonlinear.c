@@ -180,10 +180,9 @@ typedef struct progress_state {
     bool quiet;
 } progress_state;
 
-static int progress(void *ctx, int done, int total)
+static int progress(void *ctx, const spurdyn_progress *pr)
 {
-    (void)done;
-    (void)total;
+    (void)pr; /* the two directions' values are counted together */
     progress_state *p = ctx;
     if (cli_interrupted)
         return 1;

@@ -38,25 +38,26 @@ typedef struct progress_ctx {
     bool quiet;
     double last;
     const char *unit;
-    spurdyn_optimizer *o;
 } progress_ctx;
 
-static void progress(void *ctx, long evaluations, double best, double elapsed)
+static int progress(void *ctx, const spurdyn_progress *pr)
 {
     progress_ctx *p = ctx;
-    if (cli_interrupted && p->o)
-        spurdyn_optimizer_request_stop(p->o);
-    if (p->quiet || elapsed - p->last < 0.5)
-        return;
-    p->last = elapsed;
+    if (cli_interrupted)
+        return 1;
+    if (p->quiet || pr->elapsed_s - p->last < 0.5)
+        return 0;
+    p->last = pr->elapsed_s;
+    const double best = pr->best;
     static const char *stage[3] = {"healthy", "pitted", "robust"};
     char b[48];
     if (isfinite(best))
         snprintf(b, sizeof b, "best %.6g %s", best, p->unit);
     else
         snprintf(b, sizeof b, "none feasible yet");
-    fprintf(stderr, "\rspurdyn optimise [%s]: %ld evaluations, %s, %.1f s   ",
-            stage[spurdyn_optimizer_progress_condition(p->o)], evaluations, b, elapsed);
+    fprintf(stderr, "\rspurdyn optimise [%s]: %ld evaluations, %s, %.1f s   ", stage[pr->condition],
+            pr->done, b, pr->elapsed_s);
+    return 0;
 }
 
 /* The design as study keys: setting them (with the solver keys the
@@ -411,7 +412,7 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
         return rc;
     }
     progress_ctx pc = {
-        .quiet = opt->quiet, .unit = spurdyn_objective_unit(R.p->objective), .o = o, .last = -1};
+        .quiet = opt->quiet, .unit = spurdyn_objective_unit(R.p->objective), .last = -1};
     spurdyn_optimizer_set_progress(o, progress, &pc);
     if ((st = search(opt, o, &R))) { /* out of memory: nothing to report */
         rc = cli_fail(opt, study, st, &diag);

@@ -5,6 +5,7 @@
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* The scaled norm's scales: the static mesh deflection mapped to each
  * coordinate, times w_m for velocities (as in the steady-state test). */
@@ -115,6 +116,14 @@ spurdyn_status spurdyn_poincare(const spurdyn_model *m, const spurdyn_sim_settin
     return st;
 }
 
+/* A monotonic clock [s]. */
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 spurdyn_status spurdyn_sweep_run(const spurdyn_sweep_spec *spec, const double *values, int nvalues,
                                  double *dte, double *dte_rate, double *rms, double *loss,
                                  spurdyn_progress_fn progress, void *progress_ctx)
@@ -128,6 +137,7 @@ spurdyn_status spurdyn_sweep_run(const spurdyn_sweep_spec *spec, const double *v
     double y[SPURDYN_STATE_DIM];
     bool have = false;
     spurdyn_status result = SPURDYN_OK;
+    const double t_start = now();
     for (int v = 0; v < nvalues; v++) {
         spurdyn_system_params sys = spec->system;
         double speed = spec->speed, torque = spec->torque;
@@ -174,7 +184,9 @@ spurdyn_status spurdyn_sweep_run(const spurdyn_sweep_spec *spec, const double *v
                 result = st;
         }
         spurdyn_model_destroy(m);
-        if (progress && progress(progress_ctx, v + 1, nvalues))
+        const spurdyn_progress done = {
+            .done = v + 1, .total = nvalues, .elapsed_s = now() - t_start, .best = NAN};
+        if (progress && progress(progress_ctx, &done))
             break;
     }
     free(pts);

@@ -33,9 +33,8 @@ struct spurdyn_optimizer {
     double *hist_obj, *hist_best;
     long progress_n;     /* evaluations reported so far */
     double cond_best[3]; /* the best feasible objective of each condition's current search */
-    int progress_cond;   /* the condition of the evaluation being reported */
     bool twins;          /* the searches under way include the worse of both */
-    spurdyn_optim_progress progress;
+    spurdyn_progress_fn progress;
     void *progress_ctx;
     double t_start;
     volatile int stop; /* set by spurdyn_optimizer_request_stop */

@@ -87,7 +87,7 @@ void spurdyn_optimizer_destroy(spurdyn_optimizer *o)
     free(o);
 }
 
-void spurdyn_optimizer_set_progress(spurdyn_optimizer *o, spurdyn_optim_progress fn, void *ctx)
+void spurdyn_optimizer_set_progress(spurdyn_optimizer *o, spurdyn_progress_fn fn, void *ctx)
 {
     o->progress = fn;
     o->progress_ctx = ctx;

@@ -266,8 +266,3 @@ spurdyn_status spurdyn_optimizer_run(spurdyn_optimizer *o, int condition, spurdy
     spurdyn_status rc = spurdyn_optimizer_run_many(o, 1, &condition, out, &st);
     return rc ? rc : st;
 }
-
-int spurdyn_optimizer_progress_condition(const spurdyn_optimizer *o)
-{
-    return o->progress_cond;
-}

@@ -78,9 +78,12 @@ static void record(search_run *r, double value, bool feasible)
         if (feasible && value < o->cond_best[c])
             o->cond_best[c] = value;
         o->progress_n++;
-        o->progress_cond = c;
-        if (o->progress)
-            o->progress(o->progress_ctx, o->progress_n, o->cond_best[c], optim_now() - o->t_start);
+        const spurdyn_progress pr = {.done = o->progress_n,
+                                     .elapsed_s = optim_now() - o->t_start,
+                                     .best = o->cond_best[c],
+                                     .condition = c};
+        if (o->progress && o->progress(o->progress_ctx, &pr))
+            spurdyn_optimizer_request_stop(o);
     }
 }
 

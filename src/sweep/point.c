@@ -241,19 +241,12 @@ out:
 
 /* ---- one point: the optimal relief -------------------------------------- */
 
-typedef struct stop_ctx {
-    spurdyn_optimizer *o;
-    const volatile sig_atomic_t *stop;
-} stop_ctx;
-
-static void poll_stop(void *ctx, long evaluations, double best, double elapsed)
+/* Stops the search when the flag (ctx) is raised. */
+static int poll_stop(void *ctx, const spurdyn_progress *p)
 {
-    (void)evaluations;
-    (void)best;
-    (void)elapsed;
-    stop_ctx *s = ctx;
-    if (s->stop && *s->stop)
-        spurdyn_optimizer_request_stop(s->o);
+    (void)p;
+    const volatile sig_atomic_t *stop = ctx;
+    return stop && *stop;
 }
 
 static void fill_row(spurdyn_optimizer *o, const spurdyn_design *d, bool pitted, long evaluations,
@@ -288,8 +281,7 @@ spurdyn_status spurdyn_point_optimise(const spurdyn_study_config *c, double *rec
     spurdyn_status st = spurdyn_optimizer_create(&c->base, &p, &o, why);
     if (st)
         return st;
-    stop_ctx sc = {o, stop};
-    spurdyn_optimizer_set_progress(o, poll_stop, &sc);
+    spurdyn_optimizer_set_progress(o, poll_stop, (void *)stop);
     spurdyn_design ref[2];
     spurdyn_optimizer_references(o, &ref[0], &ref[1]);
     for (int i = 0; i < 2; i++)
