@@ -172,7 +172,7 @@ static void relief_shapes(void)
     spurdyn_geometry g2;
     spurdyn_geometry_compute(&p, &g2, NULL);
     ok(spurdyn_relief_params_validate(&r, &g2, &diag) == SPURDYN_ERR_RANGE &&
-           !strcmp(diag.key, "relief.length_mm"),
+           !strcmp(diag.key, "relief.length"),
        "a relief longer than the path of contact is rejected (%s)", diag.message);
     r.amount = -1e-6;
     ok(spurdyn_relief_params_validate(&r, NULL, &diag) == SPURDYN_ERR_RANGE,
@@ -232,7 +232,7 @@ static void profile_errors(void)
     e.profile = -1e-6;
     spurdyn_diagnostic diag;
     ok(spurdyn_error_params_validate(&e, &diag) == SPURDYN_ERR_RANGE &&
-           !strcmp(diag.key, "errors.profile_um"),
+           !strcmp(diag.key, "errors.profile"),
        "negative tolerance rejected (%s)", diag.message);
 }
 
@@ -260,10 +260,10 @@ static void plausibility(void)
     ok(n == 0, "case A at 100 N m: no advisory (%d%s%s)", n, n ? ": " : "",
        n ? adv[0].message : "");
     n = spurdyn_contact_advisories(d.c, 0.25, adv, 8);
-    ok(n == 1 && !strcmp(adv[0].key, "operation.torque_Nm"),
+    ok(n == 1 && !strcmp(adv[0].key, "operation.torque"),
        "0.25 N m (a kN m value in N m): the torque is flagged (%s)", n ? adv[0].message : "none");
     n = spurdyn_contact_advisories(d.c, 5000.0, adv, 8);
-    ok(n == 1 && !strcmp(adv[0].key, "operation.torque_Nm") && strstr(adv[0].message, "above"),
+    ok(n == 1 && !strcmp(adv[0].key, "operation.torque") && strstr(adv[0].message, "above"),
        "5000 N m: the torque is flagged (%s)", n ? adv[0].message : "none");
     done(&d);
 
@@ -273,7 +273,7 @@ static void plausibility(void)
     r.amount = 0.013e-6; /* 13 um typed in mm */
     d = make(&r, NULL);
     n = spurdyn_contact_advisories(d.c, 100.0, adv, 8);
-    ok(n == 1 && !strcmp(adv[0].key, "relief.amount_um"),
+    ok(n == 1 && !strcmp(adv[0].key, "relief.amount"),
        "a 0.013 um relief against a 14 um deflection is flagged (%s)", n ? adv[0].message : "none");
     done(&d);
     r.amount = 14e-6; /* the classic amount */

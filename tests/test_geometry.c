@@ -172,7 +172,7 @@ static void validation(void)
     p.bore_radius[0] = 0.027;
     spurdyn_geometry g;
     ok(spurdyn_geometry_compute(&p, &g, &d) == SPURDYN_ERR_GEOMETRY &&
-           !strcmp(d.key, "gear.bore_radius1_mm"),
+           !strcmp(d.key, "gear.bore_radius1"),
        "bore larger than the root circle rejected (%s)", d.message);
 }
 
@@ -206,7 +206,7 @@ static void rim_and_bore(void)
            thin->passed ? "passes" : "fails", thin->name);
         spurdyn_status st = spurdyn_geometry_check(&g, &d);
         ok((st == SPURDYN_ERR_GEOMETRY) == rows[i].refused &&
-               (!rows[i].refused || strstr(d.key, "gear.bore_radius1_mm") == d.key),
+               (!rows[i].refused || strstr(d.key, "gear.bore_radius1") == d.key),
            "bore %g mm: %s (%s)", rows[i].bore_mm, rows[i].refused ? "refused" : "accepted",
            st ? d.message : "ok");
         ok(fit->passed == !rows[i].small_bore && !fit->is_error,

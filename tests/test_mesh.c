@@ -281,7 +281,7 @@ static void fillet_fit_range(void)
     spurdyn_diagnostic d;
     spurdyn_geometry g = with_bore(0.1e-3);
     ok(spurdyn_mesh_table_create(&g, &mp, &t, &d) == SPURDYN_ERR_RANGE && t == NULL &&
-           !strcmp(d.key, "gear.bore_radius1_mm") && strstr(d.message, "r_f / r_int = 262.5"),
+           !strcmp(d.key, "gear.bore_radius1") && strstr(d.message, "r_f / r_int = 262.5"),
        "a 0.1 mm bore radius is outside the fit (%s)", d.message);
     mp.model = SPURDYN_STIFFNESS_CONSTANT;
     ok(spurdyn_mesh_table_create(&g, &mp, &t, &d) == SPURDYN_ERR_RANGE && t == NULL,

@@ -1,5 +1,6 @@
 /* Study files: one test per validation rule, overrides, cases, dump. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -222,10 +223,57 @@ static void advice(void)
             "relief.shape", "did you mean parabolic?");
 }
 
+/* The modules below the study name parameters (a key without its unit
+ * suffix); the study maps each back to its key, one to one, and locates it. */
+static void parameter_names(void)
+{
+    int own = 0, shortened = 0, clash = 0;
+    for (int i = 0; i < spurdyn_study_key_count(); i++) {
+        const spurdyn_key_info *k = spurdyn_study_key(i);
+        char key[96];
+        snprintf(key, sizeof key, "%s.%s", k->section, k->name);
+        own += spurdyn_study_key_of_field(key) == i;
+        /* a shorter name (the key cut at an underscore) that stands for it */
+        for (char *u = strrchr(key, '_'); u; *u = '\0', u = strrchr(key, '_')) {
+            *u = '\0';
+            if (spurdyn_study_key_of_field(key) == i) {
+                shortened++;
+                clash += spurdyn_study_key_find(key) >= 0; /* the name of another key */
+            }
+            *u = '_';
+        }
+    }
+    ok(own + shortened == spurdyn_study_key_count() && shortened > 0 && clash == 0,
+       "every key has one parameter name: itself (%d) or without its unit suffix (%d), none "
+       "another key's (%d clashes)",
+       own, shortened, clash);
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_diagnostic_set(&d, SPURDYN_ERR_GEOMETRY, "gear.bore_radius1,gear.module,gear.x1", "m");
+    spurdyn_study_name_keys(NULL, &d);
+    ok(!strcmp(d.key, "gear.bore_radius1_mm,gear.module_mm,gear.x1"),
+       "a list of parameters names its keys: %s", d.key);
+    spurdyn_study *s;
+    spurdyn_study_create(&s);
+    const char *text = "[study]\nname = t\n[defect]\nface_width_mm = 2\n";
+    spurdyn_study_parse(s, text, strlen(text), NULL);
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_diagnostic_set(&d, SPURDYN_ERR_RANGE, "defect.face_width", "m");
+    spurdyn_study_name_keys(s, &d);
+    ok(!strcmp(d.key, "defect.face_width_mm") && d.line == 4,
+       "a parameter's diagnostic is located at its key's line (%s, line %d)", d.key, d.line);
+    spurdyn_diagnostic_set(&d, SPURDYN_ERR_RANGE, "relief.amount_um,not.a_key", "m");
+    spurdyn_study_name_keys(NULL, &d);
+    ok(!strcmp(d.key, "relief.amount_um,not.a_key"),
+       "keys and unknown names are kept as they are (%s)", d.key);
+    spurdyn_study_destroy(s);
+}
+
 int main(void)
 {
     rules();
     behaviour();
     advice();
+    parameter_names();
     return done_testing();
 }

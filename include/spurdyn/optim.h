@@ -37,8 +37,10 @@ typedef enum spurdyn_var {
     SPURDYN_NVARS
 } spurdyn_var;
 
-/* The study key and the factor from SI to its unit, for each variable. */
-const char *spurdyn_var_key(spurdyn_var v);
+/* The parameter each variable sets ("relief.amount": section.field, as the
+ * diagnostics name it; spurdyn_study_key_of_field gives its study key) and
+ * the factor from SI to that key's unit. */
+const char *spurdyn_var_name(spurdyn_var v);
 double spurdyn_var_unit_factor(spurdyn_var v);
 
 typedef enum spurdyn_objective_kind {

@@ -53,6 +53,11 @@ int spurdyn_study_key_count(void);
 const spurdyn_key_info *spurdyn_study_key(int index);
 /* Index of "section.key", or -1. */
 int spurdyn_study_key_find(const char *dotted);
+/* The key of a parameter the modules below the study name in their
+ * diagnostics: "section.field" is the key without its unit suffix
+ * (relief.amount for relief.amount_um, an SI field of the parameter
+ * structs), or the key itself where it has none; -1 if none. */
+int spurdyn_study_key_of_field(const char *field);
 /* What a "section.key" that is not a study key may have meant. */
 typedef enum spurdyn_key_advice {
     SPURDYN_ADVICE_NONE,    /* buf is "" */
@@ -128,6 +133,10 @@ spurdyn_status spurdyn_study_error(const spurdyn_study *s, spurdyn_diagnostic *d
     __attribute__((format(printf, 5, 6)));
 /* Line the key was last set on (0: default or --set). */
 int spurdyn_study_key_line(const spurdyn_study *s, const char *dotted);
+/* Rewrites diag's key (one name or a comma-separated list) from parameter
+ * names to study keys, and locates a single key at its line in s (s may
+ * be NULL; a diag already located keeps its line). */
+void spurdyn_study_name_keys(const spurdyn_study *s, spurdyn_diagnostic *diag);
 
 /* The whole study as INI text with every key, units and ranges in comments.
  * Parsing it into a fresh study and dumping again gives the same text.

@@ -163,6 +163,7 @@ static json_t *to_json(const mesh_run *r)
     int nadv = spurdyn_contact_advisories(r->d.m.contact, r->d.cfg.base.torque, adv, 8);
     json_t *advisories = json_array();
     for (int i = 0; i < nadv; i++) {
+        spurdyn_study_name_keys(NULL, &adv[i]); /* the contact names parameters */
         json_t *a = json_object();
         json_object_set_new(a, "key", json_string(adv[i].key));
         json_object_set_new(a, "message", json_string(adv[i].message));

@@ -66,9 +66,11 @@ static json_t *design_json(const spurdyn_design *d, const spurdyn_optim_params *
 {
     json_t *o = json_object();
     for (int v = 0; v < SPURDYN_NVARS; v++) {
-        double x = d->x[v];
-        json_object_set_new(o, spurdyn_var_key((spurdyn_var)v),
-                            json_real(x * spurdyn_var_unit_factor((spurdyn_var)v)));
+        const spurdyn_key_info *k =
+            spurdyn_study_key(spurdyn_study_key_of_field(spurdyn_var_name((spurdyn_var)v)));
+        char key[96];
+        snprintf(key, sizeof key, "%s.%s", k->section, k->name);
+        json_object_set_new(o, key, json_real(d->x[v] * spurdyn_var_unit_factor((spurdyn_var)v)));
     }
     json_object_set_new(o, "relief.type",
                         json_string(d->x[SPURDYN_VAR_AMOUNT] > 0 ? type_names[d->type] : "none"));

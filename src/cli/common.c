@@ -221,8 +221,12 @@ static void report_keys(const cli_options *opt, const spurdyn_study *study,
 }
 
 void cli_report(const cli_options *opt, const spurdyn_study *study, spurdyn_status st,
-                const spurdyn_diagnostic *diag)
+                const spurdyn_diagnostic *reported)
 {
+    /* the modules below the study name parameters: report their keys */
+    spurdyn_diagnostic named = *reported;
+    spurdyn_study_name_keys(NULL, &named);
+    const spurdyn_diagnostic *diag = &named;
     const char *file = opt->study_path ? opt->study_path : "built-in case A";
     const char *set = NULL;
     int line = diag->line;
@@ -327,8 +331,10 @@ int cli_design_build(const cli_options *opt, const spurdyn_study *study, cli_des
     if (!opt->quiet) {
         spurdyn_diagnostic adv[8];
         int n = spurdyn_contact_advisories(d->m.contact, d->cfg.base.torque, adv, 8);
-        for (int i = 0; i < n; i++)
+        for (int i = 0; i < n; i++) {
+            spurdyn_study_name_keys(study, &adv[i]);
             fprintf(stderr, "spurdyn: warning: %s: %s\n", adv[i].key, adv[i].message);
+        }
     }
     return EXIT_OK;
 }

@@ -52,24 +52,24 @@ spurdyn_status spurdyn_relief_params_validate(const spurdyn_relief_params *p,
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "relief.gears",
                                       "relief gears %d is not pinion, gear or both", (int)p->gears);
     if (!(p->amount >= 0.0 && p->amount <= 1e-3))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "relief.amount_um",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "relief.amount",
                                       "relief amount %g um is outside [0, 1000] um",
                                       p->amount * 1e6);
     if (p->extent == SPURDYN_RELIEF_GIVEN && !(p->length > 0.0 && p->length <= 0.1))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "relief.length_mm",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "relief.length",
                                       "relief length %g mm is outside (0, 100] mm",
                                       p->length * 1e3);
     if (g && p->type != SPURDYN_RELIEF_NONE) {
         double L = spurdyn_relief_length(p, g);
         double limit = p->type == SPURDYN_RELIEF_TIP_ROOT ? 0.5 * g->path_length : g->path_length;
         if (!(L > 0.0))
-            return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "relief.length_mm",
+            return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "relief.length",
                                           "relief length %g mm is not positive (contact ratio "
                                           "%.4f leaves no double-contact zone)",
                                           L * 1e3, g->contact_ratio);
         if (L > limit * (1.0 + 1e-12))
             return spurdyn_diagnostic_set(
-                diag, SPURDYN_ERR_RANGE, "relief.length_mm",
+                diag, SPURDYN_ERR_RANGE, "relief.length",
                 "relief length %.4g mm is longer than the available path of contact %.4g mm%s",
                 L * 1e3, limit * 1e3,
                 p->type == SPURDYN_RELIEF_TIP_ROOT ? " (half the path, for tip+root)" : "");
@@ -87,7 +87,7 @@ spurdyn_status spurdyn_error_params_validate(const spurdyn_error_params *p,
                                              spurdyn_diagnostic *diag)
 {
     if (!(p->profile >= 0.0 && p->profile <= 1e-3))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "errors.profile_um",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "errors.profile",
                                       "profile error tolerance %g um is outside [0, 1000] um",
                                       p->profile * 1e6);
     if (!(p->variation >= 0.0 && p->variation <= 1.0))
@@ -96,7 +96,7 @@ spurdyn_status spurdyn_error_params_validate(const spurdyn_error_params *p,
     for (int i = 0; i < 2; i++)
         if (!(p->eccentricity[i] >= 0.0 && p->eccentricity[i] <= 1e-3))
             return spurdyn_diagnostic_set(
-                diag, SPURDYN_ERR_RANGE, i ? "errors.eccentricity2_um" : "errors.eccentricity1_um",
+                diag, SPURDYN_ERR_RANGE, i ? "errors.eccentricity2" : "errors.eccentricity1",
                 "eccentricity %g um is outside [0, 1000] um", p->eccentricity[i] * 1e6);
     return SPURDYN_OK;
 }
@@ -351,13 +351,13 @@ int spurdyn_contact_advisories(const spurdyn_contact *c, double torque, spurdyn_
     int n = 0;
     const double sH = spurdyn_nominal_contact_stress(g, torque);
     if (n < max && sH < SPURDYN_CONTACT_STRESS_LOW)
-        spurdyn_diagnostic_set(&out[n++], SPURDYN_OK, "operation.torque_Nm",
+        spurdyn_diagnostic_set(&out[n++], SPURDYN_OK, "operation.torque",
                                "a torque of %g N m gives a nominal contact stress of %.3g MPa "
                                "(ISO 6336-2 sigma_H0), below %g MPa: a small fraction of what "
                                "these teeth carry. Is the torque in N m?",
                                torque, sH * 1e-6, SPURDYN_CONTACT_STRESS_LOW * 1e-6);
     if (n < max && sH > SPURDYN_CONTACT_STRESS_HIGH)
-        spurdyn_diagnostic_set(&out[n++], SPURDYN_OK, "operation.torque_Nm",
+        spurdyn_diagnostic_set(&out[n++], SPURDYN_OK, "operation.torque",
                                "a torque of %g N m gives a nominal contact stress of %.4g MPa "
                                "(ISO 6336-2 sigma_H0), above %g MPa: beyond the contact "
                                "strength of any gear steel. Is the torque in N m?",
@@ -366,7 +366,7 @@ int spurdyn_contact_advisories(const spurdyn_contact *c, double torque, spurdyn_
     const double ca = c->relief.amount;
     if (n < max && c->relief.type != SPURDYN_RELIEF_NONE && ca > 0.0 && delta > 0.0 &&
         (ca < delta / SPURDYN_RELIEF_RATIO || ca > delta * SPURDYN_RELIEF_RATIO))
-        spurdyn_diagnostic_set(&out[n++], SPURDYN_OK, "relief.amount_um",
+        spurdyn_diagnostic_set(&out[n++], SPURDYN_OK, "relief.amount",
                                "a relief of %.4g um is %.3g times the single-pair deflection "
                                "%.4g um at %g N m (the classic amount): more than %g times "
                                "away from it. Is the amount in um?",

@@ -109,16 +109,16 @@ static void set_check(spurdyn_geometry *g, spurdyn_check_id id, const char *name
 {
     /* every key the checked quantity depends on */
 #define TOOTH(i)                                                                                   \
-    "gear.x" #i ",gear.z" #i ",gear.pressure_angle_deg,gear.addendum_coef,gear.dedendum_coef"
-#define RIM(i) "gear.bore_radius" #i "_mm,gear.module_mm," TOOTH(i)
+    "gear.x" #i ",gear.z" #i ",gear.pressure_angle,gear.addendum_coef,gear.dedendum_coef"
+#define RIM(i) "gear.bore_radius" #i ",gear.module," TOOTH(i)
 #define PAIR                                                                                       \
-    "gear.x1,gear.x2,gear.z1,gear.z2,gear.pressure_angle_deg,gear.addendum_coef,"                  \
+    "gear.x1,gear.x2,gear.z1,gear.z2,gear.pressure_angle,gear.addendum_coef,"                      \
     "gear.dedendum_coef"
     static const char *keys[SPURDYN_CHECK_COUNT] = {
         [SPURDYN_CHECK_UNDERCUT_PINION] =
-            "gear.x1,gear.z1,gear.pressure_angle_deg,gear.dedendum_coef,gear.root_radius_coef",
+            "gear.x1,gear.z1,gear.pressure_angle,gear.dedendum_coef,gear.root_radius_coef",
         [SPURDYN_CHECK_UNDERCUT_GEAR] =
-            "gear.x2,gear.z2,gear.pressure_angle_deg,gear.dedendum_coef,gear.root_radius_coef",
+            "gear.x2,gear.z2,gear.pressure_angle,gear.dedendum_coef,gear.root_radius_coef",
         [SPURDYN_CHECK_TIP_THICKNESS_PINION] = TOOTH(1),
         [SPURDYN_CHECK_TIP_THICKNESS_GEAR] = TOOTH(2),
         [SPURDYN_CHECK_CONTACT_RATIO] = PAIR,
@@ -129,8 +129,8 @@ static void set_check(spurdyn_geometry *g, spurdyn_check_id id, const char *name
         [SPURDYN_CHECK_RIM_GEAR] = RIM(2),
         [SPURDYN_CHECK_THIN_RIM_PINION] = RIM(1),
         [SPURDYN_CHECK_THIN_RIM_GEAR] = RIM(2),
-        [SPURDYN_CHECK_FILLET_FIT_PINION] = "gear.bore_radius1_mm," TOOTH(1),
-        [SPURDYN_CHECK_FILLET_FIT_GEAR] = "gear.bore_radius2_mm," TOOTH(2),
+        [SPURDYN_CHECK_FILLET_FIT_PINION] = "gear.bore_radius1," TOOTH(1),
+        [SPURDYN_CHECK_FILLET_FIT_GEAR] = "gear.bore_radius2," TOOTH(2),
     };
 #undef RIM
 #undef TOOTH
@@ -197,7 +197,7 @@ spurdyn_status spurdyn_geometry_compute(const spurdyn_gear_params *p, spurdyn_ge
                                           g->base_radius[i] * 1e3);
         if (!(p->bore_radius[i] < g->root_radius[i]))
             return spurdyn_diagnostic_set(
-                diag, SPURDYN_ERR_GEOMETRY, i ? "gear.bore_radius2_mm" : "gear.bore_radius1_mm",
+                diag, SPURDYN_ERR_GEOMETRY, i ? "gear.bore_radius2" : "gear.bore_radius1",
                 "%s bore radius %.4f mm must be smaller than its root radius %.4f mm",
                 i ? "gear" : "pinion", p->bore_radius[i] * 1e3, g->root_radius[i] * 1e3);
         g->root_half_angle[i] = spurdyn_geometry_half_angle(g, i, g->root_radius[i]);

@@ -26,7 +26,7 @@ spurdyn_status spurdyn_mesh_params_validate(const spurdyn_mesh_params *p, spurdy
                                       (int)p->model);
     if (p->model == SPURDYN_STIFFNESS_CONSTANT && !p->constant_from_mean &&
         !(p->constant_stiffness >= 1.0 && p->constant_stiffness <= 1e13))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "mesh.constant_stiffness_N_per_m",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "mesh.constant_stiffness",
                                       "constant mesh stiffness %g N/m is outside [1, 1e13] N/m",
                                       p->constant_stiffness);
     if (p->table_points < 9 || p->table_points > 4097)
@@ -76,7 +76,7 @@ spurdyn_status spurdyn_fillet_fit_validate(const spurdyn_geometry *g, spurdyn_di
         for (int row = 1; row < 4; row++)
             if (sainsot_coef(row, h, th) < sainsot_coef(worst, h, th))
                 worst = row;
-        const char *key = i ? "gear.bore_radius2_mm" : "gear.bore_radius1_mm";
+        const char *key = i ? "gear.bore_radius2" : "gear.bore_radius1";
         const char *who = i ? "gear" : "pinion";
         if (!(sainsot_min_coef(1.0, th) > 0.0))
             return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, key,

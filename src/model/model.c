@@ -28,22 +28,22 @@ spurdyn_status spurdyn_defect_params_validate(const spurdyn_defect_params *p,
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.gear",
                                       "defect gear %d is neither pinion (0) nor gear (1)", p->gear);
     if (!(p->face_width > 0.0 && p->face_width <= 1.0))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.face_width_mm",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.face_width",
                                       "pit width f = %g mm is outside (0, 1000] mm",
                                       p->face_width * 1e3);
     if (!(p->profile_width > 0.0 && p->profile_width <= 0.1))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.profile_width_mm",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.profile_width",
                                       "pit width b = %g mm is outside (0, 100] mm",
                                       p->profile_width * 1e3);
     if (!(p->pulse_height >= 0.0 && p->pulse_height <= 1e-3))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.pulse_height_um",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.pulse_height",
                                       "pulse height %g um is outside [0, 1000] um",
                                       p->pulse_height * 1e6);
     if (!(p->damping_ratio >= 0.0 && p->damping_ratio < 1.0))
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.damping_ratio",
                                       "pulse damping ratio %g is outside [0, 1)", p->damping_ratio);
     if (!p->at_pitch && !(p->position >= 0.0 && p->position <= 0.1))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.position_mm",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "defect.position",
                                       "pit position %g mm is outside [0, 100] mm",
                                       p->position * 1e3);
     return SPURDYN_OK;
@@ -91,10 +91,10 @@ spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
         (defect->enabled && (st = spurdyn_defect_params_validate(defect, diag))))
         return st;
     if (!(speed > 0.0 && speed < 1e6))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "operation.speed_rpm",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "operation.speed",
                                       "speed %g rad/s must be positive", speed);
     if (!(torque > 0.0 && torque < 1e9))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "operation.torque_Nm",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "operation.torque",
                                       "torque %g N m must be positive", torque);
     spurdyn_model *m = calloc(1, sizeof *m);
     if (!m)
@@ -190,7 +190,7 @@ spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
             double A = m->A, E = m->E;
             free(m);
             return spurdyn_diagnostic_set(
-                diag, SPURDYN_ERR_RANGE, "defect.position_mm",
+                diag, SPURDYN_ERR_RANGE, "defect.position",
                 "the pit (roll %.4f to %.4f mm from T1) must lie on the path of contact "
                 "%.4f to %.4f mm",
                 s0 * 1e3, (s0 + b) * 1e3, A * 1e3, E * 1e3);
@@ -230,7 +230,7 @@ spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
                            y[SPURDYN_Q_Y2] - y[SPURDYN_Q_Y1];
     if (!isfinite(m->static_deflection)) {
         free(m);
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_NUMERIC, "relief.amount_um",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_NUMERIC, "relief.amount",
                                       "no tooth pair can carry the load at t = 0");
     }
     if ((st = model_fastest_rate(m, sum.max, &m->omega_max))) {

@@ -4,13 +4,13 @@
 #include <math.h>
 #include <string.h>
 
-static const char *var_keys[SPURDYN_NVARS] = {"gear.x1", "gear.x2", "relief.amount_um",
-                                              "relief.length_mm", "errors.profile_um"};
+static const char *var_names[SPURDYN_NVARS] = {"gear.x1", "gear.x2", "relief.amount",
+                                               "relief.length", "errors.profile"};
 static const double var_factor[SPURDYN_NVARS] = {1.0, 1.0, 1e6, 1e3, 1e6};
 
-const char *spurdyn_var_key(spurdyn_var v)
+const char *spurdyn_var_name(spurdyn_var v)
 {
-    return v < SPURDYN_NVARS ? var_keys[v] : "";
+    return v < SPURDYN_NVARS ? var_names[v] : "";
 }
 
 const char *spurdyn_objective_unit(spurdyn_objective_kind o)
@@ -61,8 +61,8 @@ spurdyn_status spurdyn_optim_params_validate(const spurdyn_optim_params *p,
                                              spurdyn_diagnostic *diag)
 {
     static const char *lo_keys[SPURDYN_NVARS] = {"optimise.x1_min", "optimise.x2_min",
-                                                 "optimise.amount_min_um", "optimise.length_min_mm",
-                                                 "optimise.tolerance_min_um"};
+                                                 "optimise.amount_min", "optimise.length_min",
+                                                 "optimise.tolerance_min"};
     int n = 0;
     for (int v = 0; v < SPURDYN_NVARS; v++) {
         if (!p->vary[v])
@@ -72,7 +72,7 @@ spurdyn_status spurdyn_optim_params_validate(const spurdyn_optim_params *p,
             return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, lo_keys[v],
                                           "the lower bound %g of %s is not below its upper bound "
                                           "%g",
-                                          p->lower[v] * var_factor[v], var_keys[v],
+                                          p->lower[v] * var_factor[v], var_names[v],
                                           p->upper[v] * var_factor[v]);
     }
     if (n == 0)

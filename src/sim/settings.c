@@ -52,7 +52,7 @@ spurdyn_status spurdyn_sim_settings_validate(const spurdyn_sim_settings *s,
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNSUPPORTED, "solver.shooting",
                                       "shooting needs the fixed-step rk4 method");
     if (!(s->step_phase == 0.0 || (s->step_phase >= 0.05 && s->step_phase <= 2.5)))
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "solver.step_phase_rad",
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "solver.step_phase",
                                       "step phase %g rad is outside [0.05, 2.5] (or off)",
                                       s->step_phase);
     if (!(s->step_tol >= 1e-6 && s->step_tol <= 0.1))

@@ -77,6 +77,62 @@ const spurdyn_key_info *spurdyn_study_key(int index)
     return &spurdyn_key_table[index];
 }
 
+/* The unit suffixes of key names: a key of a unit whose name ends in one
+ * is reported below the study by its name without it. */
+static const char *const unit_suffixes[] = {"_Nm_per_rad", "_N_per_m", "_kg_m2", "_kg_m3",
+                                            "_mm",         "_deg",     "_GPa",   "_um",
+                                            "_rpm",        "_Nm",      "_kg",    "_rad"};
+
+/* The length of k's name without its unit suffix. */
+static size_t field_length(const spurdyn_key_info *k)
+{
+    const size_t n = strlen(k->name);
+    for (size_t i = 0; k->unit[0] && i < sizeof unit_suffixes / sizeof unit_suffixes[0]; i++) {
+        const size_t m = strlen(unit_suffixes[i]);
+        if (n > m && !strcmp(k->name + n - m, unit_suffixes[i]))
+            return n - m;
+    }
+    return n;
+}
+
+int spurdyn_study_key_of_field(const char *field)
+{
+    const char *dot = field ? strchr(field, '.') : NULL;
+    if (!dot)
+        return -1;
+    const size_t slen = (size_t)(dot - field), flen = strlen(dot + 1);
+    for (int i = 0; i < SPURDYN_KEY_COUNT; i++) {
+        const spurdyn_key_info *k = &spurdyn_key_table[i];
+        if (strlen(k->section) == slen && !strncmp(k->section, field, slen) &&
+            field_length(k) == flen && !strncmp(k->name, dot + 1, flen))
+            return i;
+    }
+    return -1;
+}
+
+void spurdyn_study_name_keys(const spurdyn_study *s, spurdyn_diagnostic *diag)
+{
+    if (!diag || !diag->key[0])
+        return;
+    char in[sizeof diag->key], out[sizeof diag->key] = "";
+    snprintf(in, sizeof in, "%s", diag->key);
+    size_t used = 0;
+    char *save = NULL;
+    for (char *f = strtok_r(in, ",", &save); f && used < sizeof out;
+         f = strtok_r(NULL, ",", &save)) {
+        const int k = spurdyn_study_key_find(f) >= 0 ? -1 : spurdyn_study_key_of_field(f);
+        if (k >= 0)
+            used += (size_t)snprintf(out + used, sizeof out - used, "%s%s.%s", used ? "," : "",
+                                     spurdyn_key_table[k].section, spurdyn_key_table[k].name);
+        else
+            used += (size_t)snprintf(out + used, sizeof out - used, "%s%s", used ? "," : "", f);
+    }
+    if (used < sizeof out)
+        snprintf(diag->key, sizeof diag->key, "%s", out);
+    if (s && diag->line == 0 && !strchr(diag->key, ','))
+        diag->line = spurdyn_study_key_line(s, diag->key);
+}
+
 int spurdyn_study_key_find(const char *dotted)
 {
     if (!dotted)

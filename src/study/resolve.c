@@ -312,8 +312,9 @@ spurdyn_status spurdyn_study_resolve(const spurdyn_study *s, spurdyn_study_confi
     sw->threads = (int)NUM(SWEEP_THREADS);
 #undef NUM
 #undef CHOICE
-    /* Every key was range-checked when set; the struct validators agree. */
+    /* Every key was range-checked when set; the struct validators agree
+     * (and name their parameters, which are located at their keys). */
     if ((st = spurdyn_case_validate(out, diag)) || (st = spurdyn_optim_params_validate(op, diag)))
-        return st;
-    return SPURDYN_OK;
+        spurdyn_study_name_keys(s, diag);
+    return st;
 }
