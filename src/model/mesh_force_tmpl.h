@@ -20,6 +20,8 @@
  *                   KPULSE_AT(s, j)         the pulse pit acts on pair j (a KM)
  *   KPAIR(row, j, f) field f of pair j of a grid row: 0 k, 1 and 2 the relief
  *                   branch at E (value, slope), 3 and 4 at A
+ *   KPAIR_LOAD(row, j)  optional: a statement at the start of pair j's
+ *                   terms that KPAIR may then read (a row made pair by pair)
  *   KEDOT_ADD       1 where a separation rate edot_add (eccentricity) adds to
  *                   every pair's, else 0
  *   KDETAIL         the type of the per-pair record (for the energy and the
@@ -36,7 +38,11 @@
  * lane's numbers are the scalar path's bit for bit (built without fused
  * multiply-adds). No include guard: included once per value type. */
 
-/* no eccentricity rate and no record unless the includer asks */
+/* rows read as they are, no eccentricity rate and no record unless the
+ * includer asks */
+#ifndef KPAIR_LOAD
+#define KPAIR_LOAD(row, j)
+#endif
 #ifndef KEDOT_ADD
 #define KEDOT_ADD 0
 #endif
@@ -64,6 +70,7 @@ KFN(mesh_force)(const KC *c, const KS *s, const double *row, int npairs, KT delt
     const bool back_side = KANY(below);
     KT F = KSPLAT(0.0), ksum = KSPLAT(0.0), n = KSPLAT(0.0);
     for (int j = 0; j < npairs; j++) {
+        KPAIR_LOAD(row, j);
         const KT k = KPAIR(row, j, 0), rw0 = KRW0(s, j), rw1 = KRW1(s, j);
         const KT e = rw0 * KPAIR(row, j, 1) + rw1 * KPAIR(row, j, 3) + KOFF(s, j);
         KT edot = (rw0 * KPAIR(row, j, 2) + rw1 * KPAIR(row, j, 4)) * c->roll_speed;
@@ -161,6 +168,7 @@ KFN(separations)(const KC *c, const KS *s, int npairs, int nslots, KT delta, KT 
 #undef KIN
 #undef KPULSE_AT
 #undef KPAIR
+#undef KPAIR_LOAD
 #undef KEDOT_ADD
 #undef KDETAIL
 #undef KDETAIL_PAIR

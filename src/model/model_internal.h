@@ -89,39 +89,84 @@ static inline double pulse_force_at(const spurdyn_model *m, long k, double t)
     return m->pulse_force * pulse_shape(m, t - tp);
 }
 
-/* The general path's view of a segment: the relief and pulse of the run's
- * segment, and each pair's profile error plus the eccentricity. */
+/* The general path's view of a segment: the relief, pulse and profile
+ * errors of the run's segment, the eccentricity, and where each pair's
+ * stiffness and relief branches come from (the grid row of the stage, or
+ * the stiffness table and the relief at the pair's roll). */
 typedef struct general_seg {
     const spurdyn_model_run *run;
-    double offset[MAX_PAIRS];
+    const spurdyn_model *m;
+    const double *cached; /* the stage's grid row, or NULL */
+    double f;             /* t / T_m less the segment's cycle */
+    double ecc;           /* the eccentricity's separation [m] */
 } general_seg;
+
+enum { GENERAL_FIELDS = 6 }; /* k, the relief branches at E and A, dk/ds */
+
+/* Pair j's row: stiffness (the pit's lost area applied), relief branches
+ * (value and slope at E, at A) and the stiffness slope, from the grid
+ * cache or the table. */
+static inline __attribute__((always_inline)) void general_pair(const general_seg *s, int j,
+                                                               double r[GENERAL_FIELDS])
+{
+    const spurdyn_model_run *run = s->run;
+    const spurdyn_model *m = s->m;
+    double dk, k, br[4];
+    if (s->cached) {
+        const double *cj = s->cached + CACHE_STRIDE * j;
+        k = cj[0];
+        dk = cj[1];
+        br[0] = cj[2];
+        br[1] = cj[3];
+        br[2] = cj[4];
+        br[3] = cj[5];
+    } else {
+        double roll = m->A + (s->f + j) * m->pb;
+        roll = roll < m->A ? m->A : (roll > m->E ? m->E : roll);
+        k = spurdyn_mesh_view_pair(&m->kview, roll, &dk);
+        spurdyn_relief_view_branches(&m->rview, roll, br);
+    }
+    if (m->kview.model != SPURDYN_STIFFNESS_ENERGY) {
+        k = run->seg_kpiece[j];
+        dk = 0.0;
+    }
+    r[0] = k * run->seg_kfactor[j];
+    r[1] = br[0];
+    r[2] = br[1];
+    r[3] = br[2];
+    r[4] = br[3];
+    r[5] = dk * run->seg_kfactor[j];
+}
 
 /* The mesh force, written once for every path (mesh_force_tmpl.h): here
  * for one design, with the per-pair record of a mesh_eval. */
-#define KT               double
-#define KM               int
-#define KFN(name)        name##_general
-#define KSPLAT(x)        (x)
-#define KSEL(m, a, b)    ((m) ? (a) : (b))
-#define KANY(m)          (m)
-#define KMAYBE(m)        (m)
-#define KCHEAP           1
-#define KFALSE           0
-#define KC               spurdyn_model_lane
-#define KS               general_seg
-#define KRW0(s, j)       ((s)->run->seg_relief[j][0])
-#define KRW1(s, j)       ((s)->run->seg_relief[j][1])
-#define KOFF(s, j)       ((s)->offset[j])
-#define KIN(s, j)        1
-#define KPULSE_AT(s, j)  ((j) == (s)->run->seg_pulse_slot)
-#define KPAIR(row, j, f) ((row)[GENERAL_FIELDS * (j) + (f)])
+#define KT              double
+#define KM              int
+#define KFN(name)       name##_general
+#define KSPLAT(x)       (x)
+#define KSEL(m, a, b)   ((m) ? (a) : (b))
+#define KANY(m)         (m)
+#define KMAYBE(m)       (m)
+#define KCHEAP          1
+#define KFALSE          0
+#define KC              spurdyn_model_lane
+#define KS              general_seg
+#define KRW0(s, j)      ((s)->run->seg_relief[j][0])
+#define KRW1(s, j)      ((s)->run->seg_relief[j][1])
+#define KOFF(s, j)      ((s)->run->seg_offset[j] + (s)->ecc)
+#define KIN(s, j)       1
+#define KPULSE_AT(s, j) ((j) == (s)->run->seg_pulse_slot)
+#define KPAIR_LOAD(row, j)                                                                         \
+    double pair_[GENERAL_FIELDS];                                                                  \
+    general_pair(s, j, pair_)
+#define KPAIR(row, j, f) (pair_[f])
 #define KEDOT_ADD        1
 #define KDETAIL          mesh_eval
 #define KDETAIL_PAIR(d, row_, j_, k_, g_, gdot_, edot_)                                            \
     do {                                                                                           \
         if (d) {                                                                                   \
             (d)->k[j_] = (k_);                                                                     \
-            (d)->kdot[j_] = (row_)[GENERAL_FIELDS * (j_) + 5] * c->roll_speed;                     \
+            (d)->kdot[j_] = pair_[5] * c->roll_speed;                                              \
             (d)->edot[j_] = (edot_);                                                               \
             (d)->g[j_] = (g_);                                                                     \
             (d)->gdot[j_] = (gdot_);                                                               \
@@ -149,7 +194,6 @@ typedef struct general_seg {
         if (d)                                                                                     \
             (d)->ksum = (ksum_);                                                                   \
     } while (0)
-enum { GENERAL_FIELDS = 6 }; /* k, the relief branches at E and A, dk/ds */
 #include "mesh_force_tmpl.h"
 
 /* The mesh force at (t, y) in the run's segment, on the grid cache or off
@@ -177,48 +221,15 @@ static inline __attribute__((always_inline)) void mesh_force_impl(const spurdyn_
     ev->n = run->seg_pairs;
     const int slot = run->seg_pulse_slot;
     const double pulse_force = slot >= 0 ? pulse_force_at(m, run->seg_pulse, t) : 0.0;
-    const double *cached = NULL;
+    general_seg seg = {.run = run, .m = m, .f = f, .ecc = ecc};
     if (run->cache_n) {
         double q = f * run->cache_n;
         int iq = (int)(q + 0.5);
         if (iq >= 0 && iq <= run->cache_n && fabs(q - iq) < 1e-7)
-            cached = run->cache + (size_t)iq * CACHE_STRIDE * MAX_PAIRS;
-    }
-    /* the pairs' row: stiffness (the pit's lost area applied) and relief
-     * branches, from the grid cache or the table */
-    double row[GENERAL_FIELDS * MAX_PAIRS];
-    general_seg seg = {.run = run};
-    for (int j = 0; j < run->seg_pairs; j++) {
-        double dk, k, br[4];
-        if (cached) {
-            const double *cj = cached + CACHE_STRIDE * j;
-            k = cj[0];
-            dk = cj[1];
-            br[0] = cj[2];
-            br[1] = cj[3];
-            br[2] = cj[4];
-            br[3] = cj[5];
-        } else {
-            double s = m->A + (f + j) * m->pb;
-            s = s < m->A ? m->A : (s > m->E ? m->E : s);
-            k = spurdyn_mesh_view_pair(&m->kview, s, &dk);
-            spurdyn_relief_view_branches(&m->rview, s, br);
-        }
-        if (m->kview.model != SPURDYN_STIFFNESS_ENERGY) {
-            k = run->seg_kpiece[j];
-            dk = 0.0;
-        }
-        double *r = row + GENERAL_FIELDS * j;
-        r[0] = k * run->seg_kfactor[j];
-        r[1] = br[0];
-        r[2] = br[1];
-        r[3] = br[2];
-        r[4] = br[3];
-        r[5] = dk * run->seg_kfactor[j];
-        seg.offset[j] = run->seg_offset[j] + ecc;
+            seg.cached = run->cache + (size_t)iq * CACHE_STRIDE * MAX_PAIRS;
     }
     double contact;
-    ev->F = mesh_force_general(c, &seg, row, run->seg_pairs, ev->delta, ev->delta_dot, slot >= 0,
+    ev->F = mesh_force_general(c, &seg, NULL, run->seg_pairs, ev->delta, ev->delta_dot, slot >= 0,
                                pulse_force, ecc_dot, detail ? ev : NULL, &contact);
     ev->contact = (int)contact;
 }
