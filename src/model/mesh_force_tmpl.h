@@ -43,6 +43,22 @@
 #ifndef KPAIR_LOAD
 #define KPAIR_LOAD(row, j)
 #endif
+/* the pulse pit's force Fp on its pair, added to Fj: by default on every
+ * pair of a segment with a pulse, 0.0 on those it does not act on (which
+ * changes no test or sum) */
+#ifndef KPULSE_ADD
+#define KPULSE_ADD(Fj, Fp, s, j, pulse, pf)                                                        \
+    do {                                                                                           \
+        if (pulse) {                                                                               \
+            Fp = KSEL(KPULSE_AT(s, j), pf, KSPLAT(0.0));                                           \
+            Fj += Fp;                                                                              \
+        }                                                                                          \
+    } while (0)
+#endif
+/* a pragma for the loop over the pairs (none by default) */
+#ifndef KUNROLL
+#define KUNROLL
+#endif
 #ifndef KEDOT_ADD
 #define KEDOT_ADD 0
 #endif
@@ -69,6 +85,7 @@ KFN(mesh_force)(const KC *c, const KS *s, const double *row, int npairs, KT delt
     const KM below = delta < -B;
     const bool back_side = KANY(below);
     KT F = KSPLAT(0.0), ksum = KSPLAT(0.0), n = KSPLAT(0.0);
+    KUNROLL
     for (int j = 0; j < npairs; j++) {
         KPAIR_LOAD(row, j);
         const KT k = KPAIR(row, j, 0), rw0 = KRW0(s, j), rw1 = KRW1(s, j);
@@ -85,9 +102,8 @@ KFN(mesh_force)(const KC *c, const KS *s, const double *row, int npairs, KT delt
         if (!KMAYBE(closed))
             continue; /* apart: it adds nothing */
         KT Fj = k * (g + c->c_over_k * (delta_dot - edot));
-        const KT Fp = pulse ? KSEL(KPULSE_AT(s, j), pf, KSPLAT(0.0)) : KSPLAT(0.0);
-        if (pulse)
-            Fj += Fp;
+        KT Fp = KSPLAT(0.0);
+        KPULSE_ADD(Fj, Fp, s, j, pulse, pf);
         const KM take = closed & (Fj > 0.0);
         if (KMAYBE(take)) {
             F += KSEL(take, Fj, KSPLAT(0.0));
@@ -169,6 +185,8 @@ KFN(separations)(const KC *c, const KS *s, int npairs, int nslots, KT delta, KT 
 #undef KPULSE_AT
 #undef KPAIR
 #undef KPAIR_LOAD
+#undef KUNROLL
+#undef KPULSE_ADD
 #undef KEDOT_ADD
 #undef KDETAIL
 #undef KDETAIL_PAIR

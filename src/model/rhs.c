@@ -7,23 +7,29 @@
 
 /* The mesh force and the equations of motion for one design (the lanes
  * include the same template for vectors of designs). */
-#define KT               double
-#define KM               int
-#define KFN(name)        name##_1
-#define KSPLAT(x)        (x)
-#define KSEL(m, a, b)    ((m) ? (a) : (b))
-#define KANY(m)          (m)
-#define KMAYBE(m)        (m)
-#define KCHEAP           1
-#define KFALSE           0
-#define KC               spurdyn_model_lane
-#define KS               spurdyn_model_run
-#define KRW0(s, j)       ((s)->seg_relief[j][0])
-#define KRW1(s, j)       ((s)->seg_relief[j][1])
-#define KOFF(s, j)       ((s)->seg_offset[j])
-#define KIN(s, j)        1
-#define KPULSE_AT(s, j)  ((j) == (s)->seg_pulse_slot)
+#define KT              double
+#define KM              int
+#define KFN(name)       name##_1
+#define KSPLAT(x)       (x)
+#define KSEL(m, a, b)   ((m) ? (a) : (b))
+#define KANY(m)         (m)
+#define KMAYBE(m)       (m)
+#define KCHEAP          1
+#define KFALSE          0
+#define KC              spurdyn_model_lane
+#define KS              spurdyn_model_run
+#define KRW0(s, j)      ((s)->seg_relief[j][0])
+#define KRW1(s, j)      ((s)->seg_relief[j][1])
+#define KOFF(s, j)      ((s)->seg_offset[j])
+#define KIN(s, j)       1
+#define KPULSE_AT(s, j) ((j) == (s)->seg_pulse_slot)
+#define KPULSE_ADD(Fj, Fp, s, j, pulse, pf)                                                        \
+    do {                                                                                           \
+        if ((j) == (s)->seg_pulse_slot)                                                            \
+            Fj += (Fp = (pf));                                                                     \
+    } while (0)
 #define KPAIR(row, j, f) ((row)[CACHE_STRIDE * (j) + ((f) ? (f) + 1 : 0)])
+#define KUNROLL          _Pragma("GCC unroll 8")
 #include "mesh_force_tmpl.h"
 
 void model_events(double t, const double *y, double *g, void *ctx)
