@@ -38,10 +38,8 @@ typedef enum spurdyn_var {
 } spurdyn_var;
 
 /* The parameter each variable sets ("relief.amount": section.field, as the
- * diagnostics name it; spurdyn_study_key_of_field gives its study key) and
- * the factor from SI to that key's unit. */
+ * diagnostics name it; spurdyn_study_key_of_field gives its study key). */
 const char *spurdyn_var_name(spurdyn_var v);
-double spurdyn_var_unit_factor(spurdyn_var v);
 
 typedef enum spurdyn_objective_kind {
     SPURDYN_OBJ_RMS,            /* RMS of yddot_1 [m/s^2] */

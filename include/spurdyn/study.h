@@ -146,6 +146,8 @@ char *spurdyn_study_dump(const spurdyn_study *s);
 /* A value in a key's unit in SI (rpm, mm, um, GPa, deg; other units are
  * SI already): the conversion every key's value takes when resolved. */
 double spurdyn_study_to_si(const spurdyn_key_info *k, double value);
+/* An SI value in the key's unit (the reports' design values). */
+double spurdyn_study_from_si(const spurdyn_key_info *k, double si);
 
 /* What [study] kind asks `spurdyn run` for (the order of its words). */
 typedef enum spurdyn_study_kind {

@@ -70,7 +70,7 @@ static json_t *design_json(const spurdyn_design *d, const spurdyn_optim_params *
             spurdyn_study_key(spurdyn_study_key_of_field(spurdyn_var_name((spurdyn_var)v)));
         char key[96];
         snprintf(key, sizeof key, "%s.%s", k->section, k->name);
-        json_object_set_new(o, key, json_real(d->x[v] * spurdyn_var_unit_factor((spurdyn_var)v)));
+        json_object_set_new(o, key, json_real(spurdyn_study_from_si(k, d->x[v])));
     }
     json_object_set_new(o, "relief.type",
                         json_string(d->x[SPURDYN_VAR_AMOUNT] > 0 ? type_names[d->type] : "none"));

@@ -6,7 +6,11 @@
 
 static const char *var_names[SPURDYN_NVARS] = {"gear.x1", "gear.x2", "relief.amount",
                                                "relief.length", "errors.profile"};
-static const double var_factor[SPURDYN_NVARS] = {1.0, 1.0, 1e6, 1e3, 1e6};
+/* how the messages show each variable: words, and a value in its unit */
+static const char *var_words[SPURDYN_NVARS] = {"x1", "x2", "the relief amount", "the relief length",
+                                               "the profile-error tolerance"};
+static const double var_shown[SPURDYN_NVARS] = {1.0, 1.0, 1e6, 1e3, 1e6};
+static const char *var_unit[SPURDYN_NVARS] = {"", "", " um", " mm", " um"};
 
 const char *spurdyn_var_name(spurdyn_var v)
 {
@@ -17,11 +21,6 @@ const char *spurdyn_objective_unit(spurdyn_objective_kind o)
 {
     static const char *const units[] = {"m/s^2", "m/s^2", "um", "-"};
     return o >= SPURDYN_OBJ_RMS && o <= SPURDYN_OBJ_DYNAMIC_FACTOR ? units[o] : "";
-}
-
-double spurdyn_var_unit_factor(spurdyn_var v)
-{
-    return v < SPURDYN_NVARS ? var_factor[v] : 1.0;
 }
 
 void spurdyn_optim_params_defaults(spurdyn_optim_params *p)
@@ -70,10 +69,10 @@ spurdyn_status spurdyn_optim_params_validate(const spurdyn_optim_params *p,
         n++;
         if (!(p->lower[v] < p->upper[v]))
             return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, lo_keys[v],
-                                          "the lower bound %g of %s is not below its upper bound "
-                                          "%g",
-                                          p->lower[v] * var_factor[v], var_names[v],
-                                          p->upper[v] * var_factor[v]);
+                                          "the lower bound %g%s of %s is not below its upper "
+                                          "bound %g%s",
+                                          p->lower[v] * var_shown[v], var_unit[v], var_words[v],
+                                          p->upper[v] * var_shown[v], var_unit[v]);
     }
     if (n == 0)
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "optimise.vary_amount",

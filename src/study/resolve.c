@@ -23,6 +23,22 @@ double spurdyn_study_to_si(const spurdyn_key_info *k, double v)
     return v;
 }
 
+double spurdyn_study_from_si(const spurdyn_key_info *k, double v)
+{
+    const char *u = k ? k->unit : "";
+    if (!strcmp(u, "rpm"))
+        return v * 60.0 / (2.0 * M_PI);
+    if (!strcmp(u, "mm"))
+        return v * 1e3;
+    if (!strcmp(u, "um"))
+        return v * 1e6;
+    if (!strcmp(u, "GPa"))
+        return v * 1e-9;
+    if (!strcmp(u, "deg"))
+        return v * 180.0 / M_PI;
+    return v;
+}
+
 spurdyn_status spurdyn_study_error(const spurdyn_study *s, spurdyn_diagnostic *diag,
                                    spurdyn_status st, const char *key, const char *fmt, ...)
 {
