@@ -57,7 +57,7 @@ if host_machine.cpu_family() == 'x86_64'
   batch_args += ['-DSPURDYN_HAVE_X86_LANES']
 endif
 
-spurdyn_lib = static_library('spurdyn', spurdyn_sources,
+spurdyn_lib = static_library('spurdyn_static', spurdyn_sources,
   include_directories : [inc, version_inc],
   dependencies : spurdyn_lib_deps,
   c_args : batch_args,
@@ -75,12 +75,37 @@ spurdyn_output_lib = static_library('spurdyn_output',
 spurdyn_output_dep = declare_dependency(link_with : spurdyn_output_lib,
   dependencies : [spurdyn_dep, jansson_dep, plplot_dep])
 
+# The installable library: every module and the output in one libspurdyn.so
+# that exports the public API only (spurdyn.map); the command links it as
+# any user would. The static libraries above serve the tests, which also
+# reach internals.
+spurdyn_map = files('spurdyn.map')
+spurdyn_shared = shared_library('spurdyn',
+  link_whole : [spurdyn_lib, spurdyn_output_lib],
+  dependencies : spurdyn_lib_deps + [jansson_dep, plplot_dep],
+  link_args : ['-Wl,--version-script=' + meson.current_source_dir() / 'spurdyn.map',
+    '-Wl,-Bsymbolic-functions'],
+  link_depends : spurdyn_map,
+  version : meson.project_version(),
+  soversion : meson.project_version().split('.')[0] + '.' + meson.project_version().split('.')[1],
+  install : true)
+spurdyn_shared_dep = declare_dependency(link_with : spurdyn_shared,
+  include_directories : [inc, version_inc])
+
+pkgconfig = import('pkgconfig')
+pkgconfig.generate(spurdyn_shared,
+  name : 'spurdyn',
+  description : 'Spur-gear tooth relief from the gear pair\'s nonlinear dynamics',
+  url : 'https://github.com/spurdyn/spurdyn',
+  requires_private : ['gsl', 'nlopt', 'ipopt', 'fftw3', 'inih', 'jansson', 'plplot'])
+
 spurdyn_exe = executable('spurdyn',
   files('cli/main.c', 'cli/cmd_mesh.c', 'cli/cmd_simulate.c', 'cli/cmd_modes.c',
     'cli/cmd_spectrum.c', 'cli/cmd_nonlinear.c', 'cli/cmd_optimise.c',
     'cli/cmd_tolerance.c', 'cli/cmd_run.c', 'cli/journal.c', 'cli/journal_record.c',
     'cli/common.c'),
   include_directories : [inc, version_inc],
-  dependencies : [spurdyn_output_dep, openmp_dep, mpi_dep],
+  dependencies : [spurdyn_shared_dep, jansson_dep, openmp_dep, mpi_dep, m_dep],
   c_args : mpi_dep.found() ? ['-DSPURDYN_HAVE_MPI'] : [],
+  install_rpath : get_option('prefix') / get_option('libdir'),
   install : true)

@@ -37,6 +37,10 @@ python3 = find_program('python3')
 test('cli', bash, args : [files('test_cli.sh'), spurdyn_exe.full_path(), meson.project_source_root()],
   protocol : 'tap', suite : 'cli', depends : spurdyn_exe, timeout : 120)
 
+test('install', bash, args : [files('test_install.sh'), meson.project_build_root(),
+    meson.project_source_root()],
+  protocol : 'tap', suite : 'cli', depends : [spurdyn_exe, spurdyn_shared], timeout : 120)
+
 test('hostile', bash, args : [files('test_hostile.sh'), spurdyn_exe.full_path()],
   protocol : 'tap', suite : 'cli', depends : spurdyn_exe, timeout : 300)
 
