@@ -35,5 +35,6 @@ inc = include_directories('include')
 
 subdir('include/spurdyn')
 subdir('src')
+subdir('python')
 subdir('tests')
 subdir('bench')

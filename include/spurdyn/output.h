@@ -9,6 +9,8 @@
 
 #include <stddef.h>
 
+#include "spurdyn/case.h"
+#include "spurdyn/simulate.h"
 #include "spurdyn/status.h"
 #include "spurdyn/sweep.h"
 #include "spurdyn/tolerance.h"
@@ -94,6 +96,13 @@ typedef struct spurdyn_heatmap {
 } spurdyn_heatmap;
 
 spurdyn_status spurdyn_output_heatmap(spurdyn_output *o, const spurdyn_heatmap *h);
+
+/* ---- the summary of one simulation ------------------------------------- */
+
+/* spurdyn simulate's JSON: the case's operating point and the result's
+ * measures, steady state and solver (caller frees; NULL when out of
+ * memory). */
+char *spurdyn_simulate_report_json(const spurdyn_case *c, const spurdyn_sim_result *r);
 
 /* ---- reports of sweeps and design tables ------------------------------- */
 

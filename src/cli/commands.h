@@ -18,8 +18,4 @@ extern const cli_command cli_command_sweep;
 extern const cli_command cli_command_table;
 extern const cli_command cli_command_run;
 
-/* The simulate JSON object (shared with commands that report simulations). */
-struct json_t;
-struct json_t *cli_sim_json(const cli_design *d, const spurdyn_sim_result *r);
-
 #endif

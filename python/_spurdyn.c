@@ -1,0 +1,471 @@
+/* The C side of the Python package: study handles, and runs of the library
+ * on a worker thread with the interpreter lock released, so that other
+ * Python threads run meanwhile and Ctrl-C (KeyboardInterrupt) stops a run
+ * within a polling interval. The package `spurdyn` (python/spurdyn/) is
+ * the interface users see; this module is its engine. */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+/* NumPy's API table casts object to function pointers, which ISO C does
+ * not define and every platform NumPy runs on does */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+#include <numpy/arrayobject.h>
+#pragma GCC diagnostic pop
+#include <pthread.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "spurdyn/case.h"
+#include "spurdyn/output.h"
+#include "spurdyn/study.h"
+
+static PyObject *study_error; /* spurdyn.StudyError */
+
+/* Raises StudyError(message) with the diagnostic's key and line. */
+static PyObject *raise_study_error(spurdyn_status st, const spurdyn_diagnostic *diag)
+{
+    spurdyn_diagnostic named = *diag; /* the study's keys for the modules' parameters */
+    spurdyn_study_name_keys(NULL, &named);
+    const spurdyn_diagnostic *d = &named;
+    const char *msg = d->message[0] ? d->message : spurdyn_status_message(st);
+    PyObject *e = PyObject_CallFunction(study_error, "s", msg);
+    if (!e)
+        return NULL;
+    PyObject *key = PyUnicode_FromString(d->key), *line = PyLong_FromLong(d->line),
+             *status = PyUnicode_FromString(spurdyn_status_name(st));
+    if (key && line && status && !PyObject_SetAttrString(e, "key", key) &&
+        !PyObject_SetAttrString(e, "line", line) && !PyObject_SetAttrString(e, "status", status))
+        PyErr_SetObject(study_error, e);
+    Py_XDECREF(key);
+    Py_XDECREF(line);
+    Py_XDECREF(status);
+    Py_DECREF(e);
+    return NULL;
+}
+
+/* ---- studies ------------------------------------------------------------ */
+
+typedef struct {
+    PyObject_HEAD spurdyn_study *s;
+} StudyObject;
+
+static PyTypeObject StudyType;
+
+static PyObject *study_new(PyTypeObject *type, PyObject *args, PyObject *kw)
+{
+    (void)args;
+    (void)kw;
+    StudyObject *self = (StudyObject *)type->tp_alloc(type, 0);
+    if (self && spurdyn_study_create(&self->s)) {
+        Py_DECREF(self);
+        return PyErr_NoMemory();
+    }
+    return (PyObject *)self;
+}
+
+static void study_dealloc(StudyObject *self)
+{
+    spurdyn_study_destroy(self->s);
+    Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static PyObject *study_parse(StudyObject *self, PyObject *args)
+{
+    const char *text;
+    Py_ssize_t len;
+    if (!PyArg_ParseTuple(args, "s#", &text, &len))
+        return NULL;
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_status st = spurdyn_study_parse(self->s, text, (size_t)len, &d);
+    if (st)
+        return raise_study_error(st, &d);
+    Py_RETURN_NONE;
+}
+
+static PyObject *study_set(StudyObject *self, PyObject *args)
+{
+    const char *key, *value;
+    if (!PyArg_ParseTuple(args, "ss", &key, &value))
+        return NULL;
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_status st = spurdyn_study_set(self->s, key, value, 0, &d);
+    if (st)
+        return raise_study_error(st, &d);
+    Py_RETURN_NONE;
+}
+
+static PyObject *study_get(StudyObject *self, PyObject *args)
+{
+    const char *key;
+    if (!PyArg_ParseTuple(args, "s", &key))
+        return NULL;
+    if (spurdyn_study_key_find(key) < 0) {
+        spurdyn_diagnostic d;
+        spurdyn_diagnostic_set(&d, SPURDYN_ERR_UNKNOWN_KEY, key, "'%s' is not a study key", key);
+        d.line = 0;
+        return raise_study_error(SPURDYN_ERR_UNKNOWN_KEY, &d);
+    }
+    char buf[SPURDYN_LIST_MAX + 1];
+    return PyUnicode_FromString(spurdyn_study_value_text(self->s, key, buf, sizeof buf));
+}
+
+static PyObject *study_dump(StudyObject *self, PyObject *unused)
+{
+    (void)unused;
+    char *text = spurdyn_study_dump(self->s);
+    if (!text)
+        return PyErr_NoMemory();
+    PyObject *r = PyUnicode_FromString(text);
+    free(text);
+    return r;
+}
+
+static PyObject *study_copy(StudyObject *self, PyObject *unused)
+{
+    (void)unused;
+    StudyObject *c = (StudyObject *)StudyType.tp_alloc(&StudyType, 0);
+    if (c && spurdyn_study_copy(self->s, &c->s)) {
+        Py_DECREF(c);
+        return PyErr_NoMemory();
+    }
+    return (PyObject *)c;
+}
+
+static PyMethodDef study_methods[] = {
+    {"parse", (PyCFunction)study_parse, METH_VARARGS, "parse(text): read a study's INI text"},
+    {"set", (PyCFunction)study_set, METH_VARARGS, "set(key, value): one key, as text"},
+    {"get", (PyCFunction)study_get, METH_VARARGS, "get(key): a key's value, as text"},
+    {"dump", (PyCFunction)study_dump, METH_NOARGS, "dump(): the whole study as INI text"},
+    {"copy", (PyCFunction)study_copy, METH_NOARGS, "copy(): an independent copy"},
+    {NULL, NULL, 0, NULL},
+};
+
+static PyTypeObject StudyType = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "_spurdyn.Study",
+    .tp_basicsize = sizeof(StudyObject),
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "a study: every key with its value (case A's where not set)",
+    .tp_new = study_new,
+    .tp_dealloc = (destructor)study_dealloc,
+    .tp_methods = study_methods,
+};
+
+/* The resolved configuration of a Study object, or NULL with StudyError. */
+static int resolve(PyObject *obj, spurdyn_study_config *cfg)
+{
+    if (!PyObject_TypeCheck(obj, &StudyType)) {
+        PyErr_SetString(PyExc_TypeError, "expected a _spurdyn.Study");
+        return -1;
+    }
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_status st = spurdyn_study_resolve(((StudyObject *)obj)->s, cfg, &d);
+    if (st) {
+        raise_study_error(st, &d);
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- runs on a worker thread -------------------------------------------- */
+
+typedef struct worker {
+    void (*fn)(struct worker *w);
+    void *ctx;
+    volatile sig_atomic_t stop; /* raised by Ctrl-C: the library's runs poll it */
+    pthread_mutex_t lock;
+    pthread_cond_t done_cv;
+    int done;
+} worker;
+
+static void *worker_main(void *arg)
+{
+    worker *w = arg;
+    w->fn(w);
+    pthread_mutex_lock(&w->lock);
+    w->done = 1;
+    pthread_cond_signal(&w->done_cv);
+    pthread_mutex_unlock(&w->lock);
+    return NULL;
+}
+
+/* Runs w->fn on a new thread with the interpreter lock released, checking
+ * for signals every 20 ms; a signal's exception (KeyboardInterrupt) raises
+ * w->stop, waits for the run to end and returns -1 with it set. */
+static int run_released(worker *w)
+{
+    pthread_t th;
+    w->done = 0;
+    w->stop = 0;
+    pthread_mutex_init(&w->lock, NULL);
+    pthread_cond_init(&w->done_cv, NULL);
+    if (pthread_create(&th, NULL, worker_main, w)) {
+        PyErr_SetString(PyExc_RuntimeError, "cannot start a thread for the run");
+        return -1;
+    }
+    int interrupted = 0;
+    for (;;) {
+        int finished;
+        Py_BEGIN_ALLOW_THREADS;
+        struct timespec until;
+        clock_gettime(CLOCK_REALTIME, &until);
+        until.tv_nsec += 20 * 1000000L;
+        if (until.tv_nsec >= 1000000000L) {
+            until.tv_sec++;
+            until.tv_nsec -= 1000000000L;
+        }
+        pthread_mutex_lock(&w->lock);
+        if (!w->done)
+            pthread_cond_timedwait(&w->done_cv, &w->lock, &until);
+        finished = w->done;
+        pthread_mutex_unlock(&w->lock);
+        Py_END_ALLOW_THREADS;
+        if (finished)
+            break;
+        if (!interrupted && PyErr_CheckSignals() < 0) {
+            interrupted = 1;
+            w->stop = 1;
+        }
+    }
+    pthread_join(th, NULL);
+    pthread_mutex_destroy(&w->lock);
+    pthread_cond_destroy(&w->done_cv);
+    return interrupted ? -1 : 0;
+}
+
+/* ---- simulate ------------------------------------------------------------ */
+
+typedef struct sim_job {
+    spurdyn_study_config cfg;
+    spurdyn_sim_record rec;
+    bool record;
+    spurdyn_sim_result r;
+    spurdyn_diagnostic why;
+    spurdyn_status st;
+} sim_job;
+
+static void sim_run(worker *w)
+{
+    sim_job *j = w->ctx;
+    j->cfg.base.sim.stop = &w->stop;
+    j->st = spurdyn_case_simulate(&j->cfg.base, &j->r, j->record ? &j->rec : NULL, &j->why);
+}
+
+/* A NumPy array over n values of a record array, owning it through
+ * owner (a capsule that frees the record). (NumPy's API calls cast table
+ * entries to function pointers: see the include above.) */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+static PyObject *record_array(void *data, npy_intp n, int type, PyObject *owner)
+{
+    PyObject *a = PyArray_SimpleNewFromData(1, &n, type, data);
+    if (!a)
+        return NULL;
+    PyArray_CLEARFLAGS((PyArrayObject *)a, NPY_ARRAY_WRITEABLE);
+    Py_INCREF(owner);
+    if (PyArray_SetBaseObject((PyArrayObject *)a, owner) < 0) {
+        Py_DECREF(a);
+        return NULL;
+    }
+    return a;
+}
+#pragma GCC diagnostic pop
+
+static void record_free(PyObject *capsule)
+{
+    spurdyn_sim_record *r = PyCapsule_GetPointer(capsule, "spurdyn.record");
+    spurdyn_sim_record_free(r);
+    free(r);
+}
+
+/* The record's arrays (SI units) as a dict, without copying them. */
+static PyObject *record_dict(spurdyn_sim_record *rec)
+{
+    spurdyn_sim_record *owned = malloc(sizeof *owned);
+    if (!owned)
+        return PyErr_NoMemory();
+    *owned = *rec;
+    memset(rec, 0, sizeof *rec); /* the capsule owns the arrays now */
+    PyObject *cap = PyCapsule_New(owned, "spurdyn.record", record_free);
+    if (!cap) {
+        spurdyn_sim_record_free(owned);
+        free(owned);
+        return NULL;
+    }
+    const npy_intp n = (npy_intp)owned->n;
+    struct {
+        const char *name;
+        void *data;
+        int type;
+    } cols[] = {{"t_s", owned->t, NPY_DOUBLE},
+                {"accel_pinion_m_s2", owned->accel1, NPY_DOUBLE},
+                {"accel_gear_m_s2", owned->accel2, NPY_DOUBLE},
+                {"dte_m", owned->dte, NPY_DOUBLE},
+                {"dte_rate_m_s", owned->dte_rate, NPY_DOUBLE},
+                {"force_N", owned->force, NPY_DOUBLE},
+                {"contact_pairs", owned->contact, NPY_INT}};
+    PyObject *d = PyDict_New();
+    for (size_t i = 0; d && i < sizeof cols / sizeof cols[0]; i++) {
+        PyObject *a = record_array(cols[i].data, n, cols[i].type, cap);
+        if (!a || PyDict_SetItemString(d, cols[i].name, a) < 0)
+            Py_CLEAR(d);
+        Py_XDECREF(a);
+    }
+    Py_DECREF(cap);
+    return d;
+}
+
+/* The run's outcome: (summary JSON text, record dict or None), or NULL with
+ * the error (a failed run raises RuntimeError with the reason). */
+static PyObject *sim_outcome(sim_job *j)
+{
+    if (j->st == SPURDYN_ERR_GEOMETRY || j->st == SPURDYN_ERR_RANGE)
+        return raise_study_error(j->st, &j->why);
+    if (j->st) {
+        PyErr_Format(PyExc_RuntimeError, "the simulation failed: %s",
+                     j->why.message[0] ? j->why.message : spurdyn_status_message(j->st));
+        return NULL;
+    }
+    char *text = spurdyn_simulate_report_json(&j->cfg.base, &j->r);
+    if (!text)
+        return PyErr_NoMemory();
+    PyObject *summary = PyUnicode_FromString(text);
+    free(text);
+    PyObject *rec = j->record ? record_dict(&j->rec) : (Py_INCREF(Py_None), Py_None);
+    if (!summary || !rec) {
+        Py_XDECREF(summary);
+        Py_XDECREF(rec);
+        return NULL;
+    }
+    return Py_BuildValue("(NN)", summary, rec);
+}
+
+static PyObject *py_simulate(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *study;
+    int record = 0;
+    if (!PyArg_ParseTuple(args, "O|p", &study, &record))
+        return NULL;
+    sim_job *j = calloc(1, sizeof *j);
+    if (!j)
+        return PyErr_NoMemory();
+    j->record = record;
+    PyObject *out = NULL;
+    if (!resolve(study, &j->cfg)) {
+        worker w = {.fn = sim_run, .ctx = j};
+        if (!run_released(&w))
+            out = sim_outcome(j);
+    }
+    spurdyn_sim_record_free(&j->rec);
+    free(j);
+    return out;
+}
+
+/* ---- simulate_many: the lanes and the threads ---------------------------- */
+
+typedef struct many_job {
+    int n, lanes, threads;
+    spurdyn_study_config *cfg;
+    spurdyn_case_run *runs;
+} many_job;
+
+static void many_run(worker *w)
+{
+    many_job *m = w->ctx;
+    enum { GROUP = 16 }; /* designs per batch: each thread's lanes take a group at a time */
+    for (int i = 0; i < m->n; i++)
+        m->cfg[i].base.sim.stop = &w->stop;
+    const int groups = (m->n + GROUP - 1) / GROUP;
+#pragma omp parallel for schedule(dynamic) num_threads(m->threads > 0 ? m->threads : 2)
+    for (int g = 0; g < groups; g++) {
+        const int k = g * GROUP, n = m->n - k < GROUP ? m->n - k : GROUP;
+        spurdyn_case_run_many(m->runs + k, n, m->lanes);
+    }
+}
+
+static PyObject *py_simulate_many(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *seq;
+    int lanes = 0, threads = 0;
+    if (!PyArg_ParseTuple(args, "O|ii", &seq, &lanes, &threads))
+        return NULL;
+    PyObject *fast = PySequence_Fast(seq, "simulate_many takes a sequence of studies");
+    if (!fast)
+        return NULL;
+    const Py_ssize_t n = PySequence_Fast_GET_SIZE(fast);
+    many_job m = {.n = (int)n, .lanes = lanes, .threads = threads};
+    m.cfg = calloc((size_t)(n ? n : 1), sizeof *m.cfg);
+    m.runs = calloc((size_t)(n ? n : 1), sizeof *m.runs);
+    PyObject *out = NULL;
+    if (!m.cfg || !m.runs) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    for (Py_ssize_t i = 0; i < n; i++) {
+        if (resolve(PySequence_Fast_GET_ITEM(fast, i), &m.cfg[i]))
+            goto done;
+        m.runs[i].c = &m.cfg[i].base;
+    }
+    worker w = {.fn = many_run, .ctx = &m};
+    if (run_released(&w))
+        goto done;
+    out = PyList_New(n);
+    for (Py_ssize_t i = 0; out && i < n; i++) {
+        sim_job j = {
+            .cfg = m.cfg[i], .r = m.runs[i].result, .why = m.runs[i].why, .st = m.runs[i].status};
+        PyObject *o = sim_outcome(&j);
+        if (!o) {
+            Py_CLEAR(out);
+            break;
+        }
+        PyList_SET_ITEM(out, i, o);
+    }
+done:
+    free(m.cfg);
+    free(m.runs);
+    Py_DECREF(fast);
+    return out;
+}
+
+static PyMethodDef module_methods[] = {
+    {"simulate", py_simulate, METH_VARARGS,
+     "simulate(study, record=False): (summary JSON text, record arrays or None)"},
+    {"simulate_many", py_simulate_many, METH_VARARGS,
+     "simulate_many(studies, lanes=0, threads=0): [(summary JSON text, None), ...]"},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module_def = {PyModuleDef_HEAD_INIT, .m_name = "_spurdyn",
+                                        .m_doc = "the engine of the spurdyn package", .m_size = -1,
+                                        .m_methods = module_methods};
+
+PyMODINIT_FUNC PyInit__spurdyn(void);
+PyMODINIT_FUNC PyInit__spurdyn(void)
+{
+    import_array();
+    if (PyType_Ready(&StudyType) < 0)
+        return NULL;
+    PyObject *m = PyModule_Create(&module_def);
+    if (!m)
+        return NULL;
+    study_error = PyErr_NewExceptionWithDoc(
+        "spurdyn.StudyError",
+        "A study value, file or combination spurdyn refuses: .key names the study key(s), "
+        ".line the line of the study text (0 when not from a line), the message the value "
+        "and the allowed range.",
+        PyExc_ValueError, NULL);
+    Py_INCREF(&StudyType);
+    if (!study_error || PyModule_AddObject(m, "Study", (PyObject *)&StudyType) < 0 ||
+        PyModule_AddObject(m, "StudyError", study_error) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

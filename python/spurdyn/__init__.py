@@ -1,0 +1,151 @@
+"""spurdyn from Python: studies, simulations and their results.
+
+    import spurdyn
+    study = spurdyn.Study("chaari", relief={"type": "tip", "amount_um": 14})
+    study.set("operation.speed_rpm", 3000)
+    result = spurdyn.simulate(study, record=True)
+    result.rms_bearing_accel              # m/s^2, as in `spurdyn simulate --json`
+    result.record["accel_pinion_m_s2"]    # NumPy array over the window
+
+Every name of a result is the name of the command's JSON; values keep the
+JSON's units (named in the key), records are SI NumPy arrays shared with
+the library (read-only, no copy). Runs release the interpreter lock, so
+Python threads run beside them; Ctrl-C stops a run (KeyboardInterrupt).
+A value spurdyn refuses raises StudyError, naming the key, the value and
+the allowed range.
+"""
+import json
+import os
+
+import _spurdyn
+
+__all__ = ["Study", "StudyError", "Result", "simulate", "simulate_many"]
+
+StudyError = _spurdyn.StudyError
+
+CASES = ("chaari", "dias")  # the built-in cases: A and B
+
+
+def _text(value):
+    """A Python value as a study value's text."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return ", ".join(_text(v) for v in value)
+    return str(value)
+
+
+class Study:
+    """A study: every key with its value.
+
+    Study() is case A (chaari); Study("dias") case B; Study("path/to.ini")
+    a study file. Sections of keyword arguments set keys:
+    Study("chaari", relief={"type": "tip", "amount_um": 14}), and so do
+    dotted keywords given as a dict: Study(**{"operation.speed_rpm": 3000}).
+    """
+
+    def __init__(self, source=None, **sections):
+        self._s = _spurdyn.Study()
+        if source in CASES:
+            self._s.set("study.case", source)
+        elif source is not None:
+            with open(os.fspath(source), encoding="utf-8") as f:
+                text = f.read()
+            try:
+                self._s.parse(text)
+            except StudyError as e:
+                e.file = os.fspath(source)
+                raise
+        for name, value in sections.items():
+            if isinstance(value, dict):
+                for key, v in value.items():
+                    self.set(f"{name}.{key}", v)
+            else:
+                self.set(name, value)
+
+    def set(self, key, value):
+        """Sets "section.key" to value (a number, word, bool or list)."""
+        self._s.set(key, _text(value))
+        return self
+
+    def get(self, key):
+        """The value of "section.key", as the study text writes it."""
+        return self._s.get(key)
+
+    def dump(self):
+        """The whole study as INI text (every key, units and ranges in comments)."""
+        return self._s.dump()
+
+    def copy(self):
+        c = Study.__new__(Study)
+        c._s = self._s.copy()
+        return c
+
+    def __repr__(self):
+        return f"<spurdyn.Study {self.get('study.name')!r}>"
+
+
+class Result:
+    """A command's result: attributes with the names of its JSON."""
+
+    def __init__(self, summary, record=None):
+        self._d = summary
+        self.record = record  # dict of NumPy arrays, or None
+
+    def __getattr__(self, name):
+        try:
+            return self._d[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __getitem__(self, name):
+        return self._d[name]
+
+    def __dir__(self):
+        return sorted(set(self._d) | {"record", "to_dict", "to_dataframe"})
+
+    def to_dict(self):
+        """The JSON object, as `spurdyn simulate --json` prints it."""
+        return json.loads(json.dumps(self._d))
+
+    def to_dataframe(self):
+        """The record as a pandas DataFrame (pandas needed), with the
+        columns of timeseries.csv."""
+        import pandas
+
+        if self.record is None:
+            raise ValueError("no record: simulate(..., record=True)")
+        r = self.record
+        return pandas.DataFrame({
+            "t_s": r["t_s"],
+            "accel_pinion_m_s2": r["accel_pinion_m_s2"],
+            "accel_gear_m_s2": r["accel_gear_m_s2"],
+            "dte_um": r["dte_m"] * 1e6,
+            "dte_rate_mm_s": r["dte_rate_m_s"] * 1e3,
+            "force_N": r["force_N"],
+            "contact_pairs": r["contact_pairs"],
+        })
+
+    def __repr__(self):
+        return f"<spurdyn.Result {self._d.get('command')} of {self._d.get('study')!r}>"
+
+
+def _study(s):
+    return s._s if isinstance(s, Study) else Study(s)._s
+
+
+def simulate(study, record=False):
+    """The steady state of a study (`spurdyn simulate`): a Result with the
+    names of its JSON; with record=True also .record, the window's time
+    series: t_s, accel_pinion_m_s2, accel_gear_m_s2, dte_m, dte_rate_m_s,
+    force_N (float64) and contact_pairs (int32)."""
+    summary, rec = _spurdyn.simulate(_study(study), bool(record))
+    return Result(json.loads(summary), rec)
+
+
+def simulate_many(studies, lanes=0, threads=0):
+    """simulate() for many studies at once, in the vector lanes (lanes 0:
+    as many as pay; 1 the scalar path; 4 or 8) on threads (0: two); each
+    Result equals simulate()'s for that study."""
+    out = _spurdyn.simulate_many([_study(s) for s in studies], int(lanes), int(threads))
+    return [Result(json.loads(summary)) for summary, _ in out]

@@ -1,0 +1,168 @@
+"""The Python package against the command: the same study gives the same
+JSON to the last digit; errors name their key; arrays have their documented
+shapes and types; simulate_many equals simulate; Ctrl-C stops a run.
+
+Run by `meson test` (suite python) with PYTHONPATH on the build and
+SPURDYN the command's path."""
+import csv
+import json
+import os
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import spurdyn
+
+CLI = os.environ["SPURDYN"]
+SOURCE = os.environ["SPURDYN_SOURCE"]
+
+
+def cli_json(*args):
+    out = subprocess.run([CLI, *args, "--json", "--quiet"], check=True, capture_output=True,
+                         text=True).stdout
+    return json.loads(out)
+
+
+def test_case_a_equals_the_command():
+    # the whole JSON object, every number to the last digit
+    assert spurdyn.simulate(spurdyn.Study()).to_dict() == cli_json("simulate")
+
+
+def test_overrides_by_section_equal_the_command():
+    study = spurdyn.Study("chaari", relief={"type": "tip", "amount_um": 14},
+                          operation={"speed_rpm": 3000})
+    want = cli_json("simulate", "--set", "relief.type=tip", "--set", "relief.amount_um=14",
+                    "--set", "operation.speed_rpm=3000")
+    assert spurdyn.simulate(study).to_dict() == want
+    assert study.get("relief.amount_um") == "14"
+
+
+def test_case_b_and_a_study_file_equal_the_command():
+    assert spurdyn.simulate(spurdyn.Study("dias")).to_dict() == cli_json(
+        "simulate", "--set", "study.case=dias")
+    path = os.path.join(SOURCE, "studies", "fig18-defect-width-b.ini")
+    assert spurdyn.simulate(spurdyn.Study(path)).to_dict() == cli_json("simulate", path)
+
+
+def test_dump_reads_back_to_the_same_study():
+    study = spurdyn.Study("chaari", relief={"type": "tip", "amount_um": 12.5})
+    text = study.dump()
+    again = spurdyn.Study()
+    again._s.parse(text)
+    assert again.dump() == text
+    assert "amount_um = 12.5" in text
+
+
+def test_errors_name_key_value_and_range():
+    with pytest.raises(spurdyn.StudyError) as e:
+        spurdyn.Study(gear={"z1": 2})
+    assert e.value.key == "gear.z1"
+    assert "2" in str(e.value) and "5" in str(e.value)  # the value and the lower bound
+    with pytest.raises(spurdyn.StudyError) as e:
+        spurdyn.Study().set("gear.modul_mm", 3)
+    assert e.value.key == "gear.modul_mm" and "module_mm" in str(e.value)  # did you mean
+    with pytest.raises(spurdyn.StudyError) as e:
+        spurdyn.Study().get("gear.nothing")
+    assert e.value.key == "gear.nothing"
+    # a study file's error carries its line
+    path = os.path.join(os.environ.get("TMPDIR", "/tmp"), "spurdyn-pytest-bad.ini")
+    with open(path, "w", encoding="utf-8") as f:
+        f.write("[gear]\nz1 = 20\nmodule_mm = -3\n")
+    try:
+        with pytest.raises(spurdyn.StudyError) as e:
+            spurdyn.Study(path)
+        assert (e.value.key, e.value.line, e.value.file) == ("gear.module_mm", 3, path)
+    finally:
+        os.unlink(path)
+
+
+def test_an_infeasible_geometry_names_its_keys():
+    with pytest.raises(spurdyn.StudyError) as e:
+        spurdyn.simulate(spurdyn.Study(gear={"x1": -0.6}))  # undercut pinion
+    assert "gear.x1" in e.value.key.split(",")
+    assert e.value.status == "SPURDYN_ERR_GEOMETRY"
+
+
+def test_record_arrays_equal_the_command_timeseries(tmp_path):
+    r = spurdyn.simulate(spurdyn.Study(), record=True)
+    rec = r.record
+    n = len(rec["t_s"])
+    for name in ("t_s", "accel_pinion_m_s2", "accel_gear_m_s2", "dte_m", "dte_rate_m_s",
+                 "force_N"):
+        assert rec[name].shape == (n,) and rec[name].dtype == np.float64, name
+        assert not rec[name].flags.writeable
+    assert rec["contact_pairs"].shape == (n,) and rec["contact_pairs"].dtype == np.intc
+    assert np.all(np.diff(rec["t_s"]) > 0)
+    subprocess.run([CLI, "simulate", "--quiet", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    with open(tmp_path / "timeseries.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == n
+    # the CSV's columns: the record in its units, every digit
+    assert [float(x["t_s"]) for x in rows] == rec["t_s"].tolist()
+    assert [float(x["accel_pinion_m_s2"]) for x in rows] == rec["accel_pinion_m_s2"].tolist()
+    assert [float(x["dte_um"]) for x in rows] == (rec["dte_m"] * 1e6).tolist()
+    assert [int(float(x["contact_pairs"])) for x in rows] == rec["contact_pairs"].tolist()
+
+
+def test_arrays_outlive_their_result():
+    rec = spurdyn.simulate(spurdyn.Study(), record=True).record
+    a = rec["accel_pinion_m_s2"]
+    del rec
+    assert np.isfinite(a).all() and a.std() > 0
+
+
+def test_simulate_many_equals_simulate():
+    studies = [spurdyn.Study(relief={"type": "tip", "amount_um": a}) for a in
+               (0, 4, 8, 12, 16, 20)]
+    one = [spurdyn.simulate(s).to_dict() for s in studies]
+    for lanes in (0, 1):
+        many = [r.to_dict() for r in spurdyn.simulate_many(studies, lanes=lanes)]
+        assert many == one, f"lanes={lanes}"
+
+
+def test_threads_run_beside_each_other():
+    # independent studies on Python threads: the same numbers as one by one
+    studies = [spurdyn.Study(operation={"speed_rpm": v}) for v in (1500, 2500, 3500, 4500)]
+    want = [spurdyn.simulate(s).rms_bearing_accel for s in studies]
+    got = [None] * len(studies)
+
+    def run(i):
+        got[i] = spurdyn.simulate(studies[i]).rms_bearing_accel
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(len(studies))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert got == want
+
+
+def test_ctrl_c_stops_a_run_within_a_second():
+    # a run of many seconds: a million steady periods before the window
+    study = spurdyn.Study(solver={"min_periods": 1000000, "max_mesh_periods": 100000000})
+    sent = []
+
+    def interrupt():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(0.5, interrupt)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        spurdyn.simulate(study)
+    stopped = time.monotonic()
+    timer.join()
+    assert sent and stopped - sent[0] < 1.0
+
+
+@pytest.mark.parametrize("example", ["simulate_case_a.py", "relief_sweep.py"])
+def test_examples_run(example):
+    path = os.path.join(SOURCE, "python", "examples", example)
+    out = subprocess.run(["/usr/bin/python3", path], check=True, capture_output=True, text=True,
+                         cwd=os.environ.get("TMPDIR", "/tmp")).stdout
+    assert "RMS" in out
