@@ -27,3 +27,13 @@ benchmark('shooting', bench_shooting, timeout : 600)
 bench_batch = executable('bench_batch', 'bench_batch.c', dependencies : [spurdyn_dep, openmp_dep],
   include_directories : include_directories('../tests'))
 benchmark('batch', bench_batch, timeout : 600)
+# The Python package's overhead over the library (built with the package).
+if is_variable('spurdyn_py_ext')
+  bench_designs = executable('bench_designs', 'bench_designs.c',
+    dependencies : [spurdyn_shared_dep])
+  py_bench_env = environment()
+  py_bench_env.set('PYTHONPATH', meson.project_build_root() / 'python' + ':' +
+    meson.project_source_root() / 'python')
+  benchmark('python', debian_py, args : [files('bench_python.py'), bench_designs.full_path()],
+    env : py_bench_env, depends : [bench_designs, spurdyn_py_ext], timeout : 600)
+endif
