@@ -401,14 +401,10 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
                                   {"--points", opt_points, "bifurcation.points"},
                                   {"--direction", opt_direction, "bifurcation.direction"},
                                   {NULL, NULL, NULL}};
-    int rc = cli_flags_to_keys(opt, study, flags);
+    cli_design d;
+    int rc = cli_design_with_flags(opt, study, flags, &d);
     if (rc)
         return rc;
-    cli_design d;
-    if ((rc = cli_design_build(opt, study, &d))) {
-        cli_design_free(&d);
-        return rc;
-    }
     const spurdyn_bifurcation_config *bc = &d.cfg.bifurcation;
     if (!isfinite(bc->from) || !isfinite(bc->to)) {
         fprintf(stderr, "spurdyn: error: bifurcation needs its range: bifurcation.from and "

@@ -111,14 +111,10 @@ static int run_tolerance(const cli_options *opt, spurdyn_study *study)
                                   {"--target", opt_target, "tolerance.target_rms_accel"},
                                   {"--pitted", opt_pitted ? "true" : NULL, "tolerance.pitted"},
                                   {NULL, NULL, NULL}};
-    int rc = cli_flags_to_keys(opt, study, flags);
+    cli_design d;
+    int rc = cli_design_with_flags(opt, study, flags, &d);
     if (rc)
         return rc;
-    cli_design d;
-    if ((rc = cli_design_build(opt, study, &d))) {
-        cli_design_free(&d);
-        return rc;
-    }
     const spurdyn_tolerance_config *tcfg = &d.cfg.tolerance;
     const int conds = tcfg->pitted ? 2 : 1;
     if (d.cfg.base.errors.variation == 0.0 && !opt->quiet && cli_mpi_rank() == 0)

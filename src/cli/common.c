@@ -447,7 +447,7 @@ int cli_write_outputs(const cli_options *opt, const spurdyn_study *study, cli_st
     return EXIT_OK;
 }
 
-int cli_flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map)
+static int flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map)
 {
     (void)opt;
     for (const cli_flag_key *m = map; m->flag; m++) {
@@ -462,4 +462,15 @@ int cli_flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_fl
         }
     }
     return EXIT_OK;
+}
+
+int cli_design_with_flags(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map,
+                          cli_design *d)
+{
+    int rc = flags_to_keys(opt, study, map);
+    if (rc)
+        return rc;
+    if ((rc = cli_design_build(opt, study, d)))
+        cli_design_free(d);
+    return rc;
 }

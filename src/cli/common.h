@@ -109,8 +109,10 @@ typedef struct cli_flag_key {
 } cli_flag_key;
 
 /* Sets each given option's key in the study (after the study file and
- * --set); a bad value is reported with the option's name (EXIT_INPUT). */
-int cli_flags_to_keys(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map);
+ * --set; a bad value is reported with the option's name, EXIT_INPUT),
+ * then builds the design as cli_design_build (d is freed on failure). */
+int cli_design_with_flags(const cli_options *opt, spurdyn_study *study, const cli_flag_key *map,
+                          cli_design *d);
 
 /* Writes a command's outputs into --out, all or nothing: stage(out, ctx)
  * stages its files (returning non-zero when one failed), then study.ini and
