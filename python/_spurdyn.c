@@ -367,6 +367,82 @@ static PyObject *py_simulate(PyObject *mod, PyObject *args)
     return out;
 }
 
+/* ---- mesh ------------------------------------------------------------------ */
+
+typedef struct mesh_job {
+    spurdyn_study_config cfg;
+    spurdyn_case_model cm;
+    spurdyn_case_statics s;
+    spurdyn_diagnostic why;
+    spurdyn_status st;
+} mesh_job;
+
+static void mesh_run(worker *w)
+{
+    mesh_job *j = w->ctx;
+    j->st = spurdyn_case_build(&j->cfg.base, NULL, NULL, &j->cm, &j->why);
+    if (!j->st)
+        j->st =
+            spurdyn_case_statics_compute(&j->cfg.base, &j->cm, j->cfg.ste_points, &j->s, &j->why);
+}
+
+/* A new float64 NumPy array of the given shape holding a copy of data. */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+static PyObject *array_copy(const double *data, int nd, const npy_intp *dims)
+{
+    PyObject *a = PyArray_SimpleNew(nd, (npy_intp *)dims, NPY_DOUBLE);
+    if (a)
+        memcpy(PyArray_DATA((PyArrayObject *)a), data,
+               sizeof(double) * (size_t)PyArray_SIZE((PyArrayObject *)a));
+    return a;
+}
+#pragma GCC diagnostic pop
+
+static PyObject *py_mesh(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *study;
+    if (!PyArg_ParseTuple(args, "O", &study))
+        return NULL;
+    mesh_job *j = calloc(1, sizeof *j);
+    if (!j)
+        return PyErr_NoMemory();
+    PyObject *out = NULL;
+    if (!resolve(study, &j->cfg)) {
+        worker w = {.fn = mesh_run, .ctx = j};
+        if (!run_released(&w)) {
+            if (j->st == SPURDYN_ERR_NOMEM)
+                PyErr_NoMemory();
+            else if (j->st)
+                raise_study_error(j->st, &j->why);
+            else {
+                char *text = spurdyn_mesh_report_json(&j->cfg.base, &j->cm, &j->s);
+                const npy_intp n[2] = {j->s.points, j->s.pairs};
+                const npy_intp nrev = (npy_intp)j->cfg.base.gear.teeth[0] * j->s.points;
+                PyObject *summary = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
+                PyObject *ste = array_copy(j->s.ste, 1, n), *k = array_copy(j->s.pair_k, 2, n);
+                PyObject *rev = j->s.ste_revolution ? array_copy(j->s.ste_revolution, 1, &nrev)
+                                                    : (Py_INCREF(Py_None), Py_None);
+                free(text);
+                if (summary && ste && k && rev)
+                    out = Py_BuildValue("(N{sNsNsN})", summary, "ste_m", ste,
+                                        "pair_stiffness_N_per_m", k, "ste_revolution_m", rev);
+                else {
+                    Py_XDECREF(summary);
+                    Py_XDECREF(ste);
+                    Py_XDECREF(k);
+                    Py_XDECREF(rev);
+                }
+            }
+        }
+    }
+    spurdyn_case_statics_free(&j->s);
+    spurdyn_case_model_free(&j->cm);
+    free(j);
+    return out;
+}
+
 /* ---- simulate_many: the lanes and the threads ---------------------------- */
 
 typedef struct many_job {
@@ -437,6 +513,8 @@ done:
 static PyMethodDef module_methods[] = {
     {"simulate", py_simulate, METH_VARARGS,
      "simulate(study, record=False): (summary JSON text, record arrays or None)"},
+    {"mesh", py_mesh, METH_VARARGS,
+     "mesh(study): (summary JSON text, {ste_m, pair_stiffness_N_per_m, ste_revolution_m})"},
     {"simulate_many", py_simulate_many, METH_VARARGS,
      "simulate_many(studies, lanes=0, threads=0): [(summary JSON text, None), ...]"},
     {NULL, NULL, 0, NULL},

@@ -75,6 +75,33 @@ void spurdyn_case_model_free(spurdyn_case_model *cm);
 spurdyn_status spurdyn_case_simulate(const spurdyn_case *c, spurdyn_sim_result *r,
                                      spurdyn_sim_record *record, spurdyn_diagnostic *diag);
 
+/* ---- the quasi-static mesh of a built case (spurdyn mesh) -------------- */
+
+#define SPURDYN_HARRIS_POINTS 41 /* torques of the Harris map: 2/41 .. 2 x the case's */
+
+typedef struct spurdyn_case_statics {
+    spurdyn_mesh_summary stiffness;        /* the mesh stiffness over a cycle */
+    double iso_c_prime, iso_c_gamma_alpha; /* ISO 6336-1 c', c_gamma_alpha [N/m per m] */
+    int points, pairs;                     /* STE points per mesh cycle; most pairs in mesh */
+    double *ste;                           /* loaded STE over a mesh cycle [m] (points) */
+    double *pair_k;                        /* each pair's stiffness there [N/m] (points x pairs) */
+    double ppste;                          /* the STE's peak to peak [m] */
+    double *ste_revolution;                /* z1 x points over a pinion revolution when the
+                                              teeth differ (errors, eccentricity); else NULL */
+    double ppste_revolution;               /* [m] */
+    double harris_torque[SPURDYN_HARRIS_POINTS]; /* [N m] */
+    double harris_ppste[SPURDYN_HARRIS_POINTS];  /* PPSTE over a mesh cycle there [m] */
+    double single_pair_deflection;               /* at the case's torque [m]: the classic relief */
+} spurdyn_case_statics;
+
+/* The loaded static view of case c built as cm, with points STE points per
+ * mesh cycle: what `spurdyn mesh` reports. Free with
+ * spurdyn_case_statics_free (also after a failure). */
+spurdyn_status spurdyn_case_statics_compute(const spurdyn_case *c, const spurdyn_case_model *cm,
+                                            int points, spurdyn_case_statics *out,
+                                            spurdyn_diagnostic *diag);
+void spurdyn_case_statics_free(spurdyn_case_statics *s);
+
 /* One case of many run at once. */
 typedef struct spurdyn_case_run {
     const spurdyn_case *c;     /* in */

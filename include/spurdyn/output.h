@@ -104,6 +104,14 @@ spurdyn_status spurdyn_output_heatmap(spurdyn_output *o, const spurdyn_heatmap *
  * memory). */
 char *spurdyn_simulate_report_json(const spurdyn_case *c, const spurdyn_sim_result *r);
 
+/* ---- the quasi-static mesh of a case ------------------------------------ */
+
+/* spurdyn mesh's JSON: geometry and its design checks, mesh stiffness,
+ * the loaded STE and the Harris map of case c built as cm (caller frees;
+ * NULL when out of memory). */
+char *spurdyn_mesh_report_json(const spurdyn_case *c, const spurdyn_case_model *cm,
+                               const spurdyn_case_statics *s);
+
 /* ---- reports of sweeps and design tables ------------------------------- */
 
 #define SPURDYN_REPORT_MAX_METRICS 8 /* metrics plotted: each writes up to four files */

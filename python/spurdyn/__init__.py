@@ -19,7 +19,7 @@ import os
 
 import _spurdyn
 
-__all__ = ["Study", "StudyError", "Result", "simulate", "simulate_many"]
+__all__ = ["Study", "StudyError", "Result", "mesh", "simulate", "simulate_many"]
 
 StudyError = _spurdyn.StudyError
 
@@ -132,6 +132,17 @@ class Result:
 
 def _study(s):
     return s._s if isinstance(s, Study) else Study(s)._s
+
+
+def mesh(study):
+    """The geometry, mesh stiffness and loaded static transmission error of
+    a study (`spurdyn mesh`): a Result with the names of its JSON, and
+    .record with the STE over a mesh cycle, ste_m (points,), each pair's
+    stiffness there, pair_stiffness_N_per_m (points, pairs), and the STE
+    over a pinion revolution, ste_revolution_m (z1 x points,), when the
+    teeth differ (else None)."""
+    summary, arrays = _spurdyn.mesh(_study(study))
+    return Result(json.loads(summary), arrays)
 
 
 def simulate(study, record=False):

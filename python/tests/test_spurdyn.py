@@ -166,3 +166,27 @@ def test_examples_run(example):
     out = subprocess.run(["/usr/bin/python3", path], check=True, capture_output=True, text=True,
                          cwd=os.environ.get("TMPDIR", "/tmp")).stdout
     assert "RMS" in out
+
+
+def test_mesh_equals_the_command(tmp_path):
+    assert spurdyn.mesh(spurdyn.Study()).to_dict() == cli_json("mesh")
+    path = os.path.join(SOURCE, "studies", "fig17-changeover-profile-error.ini")
+    m = spurdyn.mesh(spurdyn.Study(path))
+    assert m.to_dict() == cli_json("mesh", path)
+    points, pairs = m.record["pair_stiffness_N_per_m"].shape
+    assert m.record["ste_m"].shape == (points,) and m.record["ste_m"].dtype == np.float64
+    # per-tooth errors: the STE over a revolution too
+    e = spurdyn.mesh(spurdyn.Study(path, errors={"profile_um": 5, "variation": 0.5}))
+    assert e.to_dict() == cli_json("mesh", path, "--set", "errors.profile_um=5", "--set",
+                                   "errors.variation=0.5")
+    z1 = int(spurdyn.Study(path).get("gear.z1"))
+    assert e.record["ste_revolution_m"].shape == (z1 * points,)
+    # the mesh cycle as mesh.csv writes it (its last row closes the cycle)
+    subprocess.run([CLI, "mesh", path, "--quiet", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    with open(tmp_path / "mesh.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(r["ste_um"]) for r in rows[:points]] == (m.record["ste_m"] * 1e6).tolist()
+    assert [float(r["k_pair1"]) for r in rows[:points]] == \
+        m.record["pair_stiffness_N_per_m"][:, 0].tolist()
+    assert spurdyn.mesh(spurdyn.Study()).record["ste_revolution_m"] is None

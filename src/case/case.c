@@ -205,3 +205,56 @@ out:
     free(idx);
     return st;
 }
+
+/* ---- the quasi-static mesh ------------------------------------------------ */
+
+spurdyn_status spurdyn_case_statics_compute(const spurdyn_case *c, const spurdyn_case_model *cm,
+                                            int points, spurdyn_case_statics *out,
+                                            spurdyn_diagnostic *diag)
+{
+    memset(out, 0, sizeof *out);
+    if (!c || !cm || !cm->table || !cm->contact || points < 2)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_INVALID_ARG, "",
+                                      "a built case and at least two STE points are needed");
+    spurdyn_mesh_table_summary(cm->table, &out->stiffness);
+    spurdyn_iso_stiffness(&cm->geometry, &out->iso_c_prime, &out->iso_c_gamma_alpha);
+    out->points = points;
+    out->pairs = spurdyn_mesh_table_max_pairs(cm->table);
+    out->ste = malloc(sizeof(double) * (size_t)points);
+    out->pair_k = malloc(sizeof(double) * (size_t)points * (size_t)out->pairs);
+    double *scratch = malloc(sizeof(double) * (size_t)points);
+    spurdyn_status st = SPURDYN_OK;
+    if (!out->ste || !out->pair_k || !scratch)
+        st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_NOMEM, "", "out of memory for the STE");
+    if (!st)
+        st = spurdyn_ste_mesh_cycle(cm->contact, c->torque, points, out->ste, out->pair_k,
+                                    &out->ppste);
+    const spurdyn_error_params *e = &c->errors;
+    if (!st && (e->profile > 0.0 || e->eccentricity[0] > 0.0 || e->eccentricity[1] > 0.0)) {
+        const size_t total = (size_t)cm->geometry.params.teeth[0] * (size_t)points;
+        if (!(out->ste_revolution = malloc(sizeof(double) * total)))
+            st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_NOMEM, "", "out of memory for the STE");
+        else
+            st = spurdyn_ste_revolution(cm->contact, c->torque, points, out->ste_revolution,
+                                        &out->ppste_revolution);
+    }
+    for (int i = 0; !st && i < SPURDYN_HARRIS_POINTS; i++) {
+        out->harris_torque[i] = c->torque * 2.0 * (i + 1) / SPURDYN_HARRIS_POINTS;
+        st = spurdyn_ste_mesh_cycle(cm->contact, out->harris_torque[i], points, scratch, NULL,
+                                    &out->harris_ppste[i]);
+    }
+    if (!st)
+        out->single_pair_deflection = spurdyn_single_pair_deflection(cm->table, c->torque);
+    free(scratch);
+    return st;
+}
+
+void spurdyn_case_statics_free(spurdyn_case_statics *s)
+{
+    if (!s)
+        return;
+    free(s->ste);
+    free(s->pair_k);
+    free(s->ste_revolution);
+    memset(s, 0, sizeof *s);
+}
