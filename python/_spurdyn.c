@@ -443,6 +443,50 @@ static PyObject *py_mesh(PyObject *mod, PyObject *args)
     return out;
 }
 
+/* ---- modes ------------------------------------------------------------------ */
+
+static PyObject *py_modes(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *study;
+    if (!PyArg_ParseTuple(args, "O", &study))
+        return NULL;
+    mesh_job *j = calloc(1, sizeof *j); /* the build of mesh's job; no statics */
+    if (!j)
+        return PyErr_NoMemory();
+    PyObject *out = NULL;
+    spurdyn_modes md;
+    if (!resolve(study, &j->cfg)) {
+        Py_BEGIN_ALLOW_THREADS; /* a build and a 6 x 6 eigenproblem: short */
+        j->st = spurdyn_case_build(&j->cfg.base, NULL, NULL, &j->cm, &j->why);
+        if (!j->st && spurdyn_model_modes(j->cm.model, &md))
+            j->st = SPURDYN_ERR_NUMERIC;
+        Py_END_ALLOW_THREADS;
+        if (j->st == SPURDYN_ERR_NUMERIC)
+            PyErr_SetString(PyExc_RuntimeError, "the eigen-solution failed");
+        else if (j->st)
+            raise_study_error(j->st, &j->why);
+        else {
+            char *text = spurdyn_modes_report_json(&j->cfg.base, j->cm.model, &md);
+            const npy_intp nf = md.n, ns[2] = {md.n, 6};
+            PyObject *summary = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
+            PyObject *f = array_copy(md.frequency_hz, 1, &nf);
+            PyObject *sh = array_copy(&md.shape[0][0], 2, ns);
+            free(text);
+            if (summary && f && sh)
+                out = Py_BuildValue("(N{sNsN})", summary, "frequency_hz", f, "shape", sh);
+            else {
+                Py_XDECREF(summary);
+                Py_XDECREF(f);
+                Py_XDECREF(sh);
+            }
+        }
+    }
+    spurdyn_case_model_free(&j->cm);
+    free(j);
+    return out;
+}
+
 /* ---- simulate_many: the lanes and the threads ---------------------------- */
 
 typedef struct many_job {
@@ -515,6 +559,7 @@ static PyMethodDef module_methods[] = {
      "simulate(study, record=False): (summary JSON text, record arrays or None)"},
     {"mesh", py_mesh, METH_VARARGS,
      "mesh(study): (summary JSON text, {ste_m, pair_stiffness_N_per_m, ste_revolution_m})"},
+    {"modes", py_modes, METH_VARARGS, "modes(study): (summary JSON text, {frequency_hz, shape})"},
     {"simulate_many", py_simulate_many, METH_VARARGS,
      "simulate_many(studies, lanes=0, threads=0): [(summary JSON text, None), ...]"},
     {NULL, NULL, 0, NULL},

@@ -69,7 +69,8 @@ spurdyn_dep = declare_dependency(link_with : spurdyn_lib,
 
 # The output module is the only library code that touches files.
 spurdyn_output_lib = static_library('spurdyn_output',
-  files('output/output.c', 'output/report_mesh.c', 'output/report_points.c',
+  files('output/output.c', 'output/report_mesh.c', 'output/report_modes.c',
+    'output/report_points.c',
     'output/report_simulate.c',
     'output/report_tolerance.c'),
   include_directories : [inc, version_inc],

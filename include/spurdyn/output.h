@@ -112,6 +112,14 @@ char *spurdyn_simulate_report_json(const spurdyn_case *c, const spurdyn_sim_resu
 char *spurdyn_mesh_report_json(const spurdyn_case *c, const spurdyn_case_model *cm,
                                const spurdyn_case_statics *s);
 
+/* ---- modes --------------------------------------------------------------- */
+
+/* spurdyn modes's JSON: the mean mesh stiffness of model m (case c's), its
+ * natural frequencies, mesh energy shares and mass-normalised mode shapes
+ * (caller frees; NULL when out of memory). */
+char *spurdyn_modes_report_json(const spurdyn_case *c, const spurdyn_model *m,
+                                const spurdyn_modes *md);
+
 /* ---- reports of sweeps and design tables ------------------------------- */
 
 #define SPURDYN_REPORT_MAX_METRICS 8 /* metrics plotted: each writes up to four files */

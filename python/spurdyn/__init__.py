@@ -19,7 +19,7 @@ import os
 
 import _spurdyn
 
-__all__ = ["Study", "StudyError", "Result", "mesh", "simulate", "simulate_many"]
+__all__ = ["Study", "StudyError", "Result", "mesh", "modes", "simulate", "simulate_many"]
 
 StudyError = _spurdyn.StudyError
 
@@ -142,6 +142,15 @@ def mesh(study):
     over a pinion revolution, ste_revolution_m (z1 x points,), when the
     teeth differ (else None)."""
     summary, arrays = _spurdyn.mesh(_study(study))
+    return Result(json.loads(summary), arrays)
+
+
+def modes(study):
+    """The natural frequencies and mode shapes of the model linearised at
+    the mean mesh stiffness (`spurdyn modes`): a Result with the names of
+    its JSON, and .record with frequency_hz (n,) and shape (n, 6), the
+    mass-normalised shapes over motor, pinion, gear, load, y1, y2."""
+    summary, arrays = _spurdyn.modes(_study(study))
     return Result(json.loads(summary), arrays)
 
 

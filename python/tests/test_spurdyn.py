@@ -190,3 +190,14 @@ def test_mesh_equals_the_command(tmp_path):
     assert [float(r["k_pair1"]) for r in rows[:points]] == \
         m.record["pair_stiffness_N_per_m"][:, 0].tolist()
     assert spurdyn.mesh(spurdyn.Study()).record["ste_revolution_m"] is None
+
+
+def test_modes_equal_the_command():
+    m = spurdyn.modes(spurdyn.Study())
+    assert m.to_dict() == cli_json("modes")
+    n = len(m.frequencies_hz)
+    assert m.record["frequency_hz"].tolist() == m.frequencies_hz
+    assert m.record["shape"].shape == (n, 6)
+    names = ("motor", "pinion", "gear", "load", "y1", "y2")
+    assert m.record["shape"].tolist() == [[s[k] for k in names]
+                                          for s in m.mode_shapes_mass_normalised]

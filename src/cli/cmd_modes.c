@@ -1,13 +1,10 @@
 /* spurdyn modes: natural frequencies of the linearised model. */
-#include <jansson.h>
 #include <math.h>
 #include <stdlib.h>
 
 #include "commands.h"
 #include "common.h"
-#include "spurdyn/version.h"
-
-static const char *dof_names[6] = {"motor", "pinion", "gear", "load", "y1", "y2"};
+#include "spurdyn/output.h"
 
 static int run_modes(const cli_options *opt, spurdyn_study *study)
 {
@@ -26,24 +23,7 @@ static int run_modes(const cli_options *opt, spurdyn_study *study)
         return EXIT_RUNTIME;
     }
     if (opt->json) {
-        json_t *o = json_object(), *f = json_array(), *share = json_array(), *shapes = json_array();
-        json_object_set_new(o, "command", json_string("modes"));
-        json_object_set_new(o, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
-        json_object_set_new(o, "study", json_string(d.cfg.base.name));
-        json_object_set_new(o, "mean_mesh_stiffness", json_real(info.mean_stiffness));
-        for (int i = 0; i < md.n; i++) {
-            json_array_append_new(f, json_real(md.frequency_hz[i]));
-            json_array_append_new(share, json_real(md.mesh_energy_share[i]));
-            json_t *sh = json_object();
-            for (int k = 0; k < 6; k++)
-                json_object_set_new(sh, dof_names[k], json_real(md.shape[i][k]));
-            json_array_append_new(shapes, sh);
-        }
-        json_object_set_new(o, "frequencies_hz", f);
-        json_object_set_new(o, "mesh_energy_share", share);
-        json_object_set_new(o, "mode_shapes_mass_normalised", shapes);
-        char *text = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(17));
-        json_decref(o);
+        char *text = spurdyn_modes_report_json(&d.cfg.base, d.m.model, &md);
         if (text)
             puts(text);
         free(text);
