@@ -177,6 +177,9 @@ static int resolve(PyObject *obj, spurdyn_study_config *cfg)
 typedef struct worker {
     void (*fn)(struct worker *w);
     void *ctx;
+    /* called with the interpreter lock at each poll (may be NULL): -1 with
+     * a Python exception set stops the run */
+    int (*poll)(struct worker *w);
     volatile sig_atomic_t stop; /* raised by Ctrl-C: the library's runs poll it */
     pthread_mutex_t lock;
     pthread_cond_t done_cv;
@@ -227,7 +230,7 @@ static int run_released(worker *w)
         Py_END_ALLOW_THREADS;
         if (finished)
             break;
-        if (!interrupted && PyErr_CheckSignals() < 0) {
+        if (!interrupted && (PyErr_CheckSignals() < 0 || (w->poll && w->poll(w) < 0))) {
             interrupted = 1;
             w->stop = 1;
         }
@@ -487,6 +490,119 @@ static PyObject *py_modes(PyObject *mod, PyObject *args)
     return out;
 }
 
+/* ---- tolerance ---------------------------------------------------------------- */
+
+typedef struct tol_job {
+    spurdyn_study_config cfg;
+    double tolerances[SPURDYN_TOLERANCE_MAX_LEVELS]; /* [m] */
+    spurdyn_mc_stats stats[2][SPURDYN_TOLERANCE_MAX_LEVELS];
+    spurdyn_case_model cm;
+    spurdyn_diagnostic why;
+    spurdyn_status st;
+    PyObject *progress; /* a Python callable, or NULL */
+    volatile long done, total, reported;
+    volatile double elapsed;
+} tol_job;
+
+/* The library's progress (a worker thread): kept for the next poll. */
+static int tol_progress(void *ctx, const spurdyn_progress *p)
+{
+    tol_job *j = ctx;
+    j->total = p->total;
+    j->elapsed = p->elapsed_s;
+    j->done = p->done;
+    return 0;
+}
+
+/* The Python progress callback, at a poll: progress(done, total, elapsed_s);
+ * a true return stops the study, an exception stops it and is raised. */
+static int tol_poll(worker *w)
+{
+    tol_job *j = w->ctx;
+    const long done = j->done;
+    if (!j->progress || done == j->reported)
+        return 0;
+    j->reported = done;
+    PyObject *r = PyObject_CallFunction(j->progress, "lld", done, (long)j->total, j->elapsed);
+    if (!r)
+        return -1;
+    const int stop = PyObject_IsTrue(r);
+    Py_DECREF(r);
+    if (stop < 0)
+        return -1;
+    if (stop)
+        w->stop = 1;
+    return 0;
+}
+
+static void tol_run(worker *w)
+{
+    tol_job *j = w->ctx;
+    /* the pinion's geometry gives the tolerance classes */
+    j->st = spurdyn_case_build(&j->cfg.base, NULL, NULL, &j->cm, &j->why);
+    if (j->st)
+        return;
+    const spurdyn_tolerance_config *t = &j->cfg.tolerance;
+    j->cfg.base.sim.stop = &w->stop;
+    spurdyn_mc_stats stats[2 * SPURDYN_TOLERANCE_MAX_LEVELS];
+    j->st = spurdyn_tolerance_mc(&j->cfg.base, j->tolerances, t->nlevels, t->pitted, t->draws,
+                                 t->quantile, t->threads, stats, tol_progress, j);
+    for (int c = 0; !j->st && c < (t->pitted ? 2 : 1); c++)
+        for (int l = 0; l < t->nlevels; l++)
+            j->stats[c][l] = stats[c * t->nlevels + l];
+}
+
+static PyObject *py_tolerance(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *study, *progress = Py_None;
+    if (!PyArg_ParseTuple(args, "O|O", &study, &progress))
+        return NULL;
+    if (progress != Py_None && !PyCallable_Check(progress)) {
+        PyErr_SetString(PyExc_TypeError, "progress must be callable");
+        return NULL;
+    }
+    tol_job *j = calloc(1, sizeof *j);
+    if (!j)
+        return PyErr_NoMemory();
+    PyObject *out = NULL;
+    if (!resolve(study, &j->cfg)) {
+        const spurdyn_tolerance_config *t = &j->cfg.tolerance;
+        for (int l = 0; l < t->nlevels; l++)
+            j->tolerances[l] = t->levels_um[l] * 1e-6; /* as the command draws them */
+        j->progress = progress == Py_None ? NULL : progress;
+        j->reported = -1;
+        worker w = {.fn = tol_run, .ctx = j, .poll = tol_poll};
+        if (!run_released(&w)) {
+            if (j->st == SPURDYN_ERR_NOMEM)
+                PyErr_NoMemory();
+            else if (j->st == SPURDYN_ERR_INTERRUPTED)
+                PyErr_SetString(PyExc_KeyboardInterrupt, "the tolerance study was stopped");
+            else if (j->st)
+                raise_study_error(j->st, &j->why);
+            else {
+                spurdyn_tolerance_report rep = {.study_name = j->cfg.base.name,
+                                                .cfg = t,
+                                                .variation = j->cfg.base.errors.variation,
+                                                .seed = j->cfg.base.errors.seed,
+                                                .module_mm = j->cfg.base.gear.module * 1e3,
+                                                .ref_diameter_mm =
+                                                    2e3 * j->cm.geometry.ref_radius[0],
+                                                .conditions = t->pitted ? 2 : 1};
+                memcpy(rep.stats, j->stats, sizeof rep.stats);
+                char *text = spurdyn_tolerance_report_json(&rep);
+                out = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
+                free(text);
+                if (out && j->progress && tol_poll(&w) < 0) /* the last progress: all done */
+                    Py_CLEAR(out);
+            }
+        }
+    }
+    spurdyn_case_model_free(&j->cm);
+    free(j);
+    return out;
+}
+
 /* ---- simulate_many: the lanes and the threads ---------------------------- */
 
 typedef struct many_job {
@@ -560,6 +676,8 @@ static PyMethodDef module_methods[] = {
     {"mesh", py_mesh, METH_VARARGS,
      "mesh(study): (summary JSON text, {ste_m, pair_stiffness_N_per_m, ste_revolution_m})"},
     {"modes", py_modes, METH_VARARGS, "modes(study): (summary JSON text, {frequency_hz, shape})"},
+    {"tolerance", py_tolerance, METH_VARARGS,
+     "tolerance(study, progress=None): the tolerance study's JSON text"},
     {"simulate_many", py_simulate_many, METH_VARARGS,
      "simulate_many(studies, lanes=0, threads=0): [(summary JSON text, None), ...]"},
     {NULL, NULL, 0, NULL},

@@ -37,9 +37,15 @@ python3 = find_program('python3')
 test('cli', bash, args : [files('test_cli.sh'), spurdyn_exe.full_path(), meson.project_source_root()],
   protocol : 'tap', suite : 'cli', depends : spurdyn_exe, timeout : 120)
 
+# meson install needs every installed target built (a test builds only what
+# it depends on)
+installed = [spurdyn_exe, spurdyn_shared]
+if is_variable('spurdyn_py_ext')
+  installed += spurdyn_py_ext
+endif
 test('install', bash, args : [files('test_install.sh'), meson.project_build_root(),
     meson.project_source_root()],
-  protocol : 'tap', suite : 'cli', depends : [spurdyn_exe, spurdyn_shared], timeout : 120)
+  protocol : 'tap', suite : 'cli', depends : installed, timeout : 120)
 
 test('hostile', bash, args : [files('test_hostile.sh'), spurdyn_exe.full_path()],
   protocol : 'tap', suite : 'cli', depends : spurdyn_exe, timeout : 300)

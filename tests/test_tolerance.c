@@ -77,8 +77,10 @@ static void monte_carlo(void)
     double err[3];
     bool within = true;
     spurdyn_mc_stats st;
+    const double e10[1] = {10e-6};
+    c.errors.seed = 1000;
     for (int i = 0; i < 3; i++) {
-        spurdyn_tolerance_mc(&c, 10e-6, false, N[i], 1000, 0.9, 0, &st, NULL);
+        spurdyn_tolerance_mc(&c, e10, 1, false, N[i], 0.9, 0, &st, NULL, NULL);
         err[i] = fabs(st.mean[SPURDYN_MC_TOOTH_ERROR] - mu);
         within = within && err[i] <= 4 * sigma / sqrt(N[i]) && st.failed == 0;
         note("N = %d: mean %.4f um (error %.4f, 4 sigma/sqrt(N) = %.4f), RMS mean %.3f q90 %.3f",
@@ -92,20 +94,56 @@ static void monte_carlo(void)
            st.max[SPURDYN_MC_RMS] >= st.quantile[SPURDYN_MC_RMS],
        "90 %% quantile of the RMS between its mean and its maximum");
     spurdyn_mc_stats a, b;
-    double *sa = malloc(sizeof(double) * 16 * SPURDYN_MC_NMETRICS);
-    double *sb = malloc(sizeof(double) * 16 * SPURDYN_MC_NMETRICS);
-    spurdyn_tolerance_mc(&c, 10e-6, false, 16, 77, 0.9, 1, &a, sa);
-    spurdyn_tolerance_mc(&c, 10e-6, false, 16, 77, 0.9, 2, &b, sb);
-    ok(!memcmp(sa, sb, sizeof(double) * 16 * SPURDYN_MC_NMETRICS) &&
-           a.quantile[SPURDYN_MC_RMS] == b.quantile[SPURDYN_MC_RMS],
-       "1 and 2 threads give identical draws and statistics");
-    free(sa);
-    free(sb);
+    c.errors.seed = 77;
+    spurdyn_tolerance_mc(&c, e10, 1, false, 16, 0.9, 1, &a, NULL, NULL);
+    spurdyn_tolerance_mc(&c, e10, 1, false, 16, 0.9, 2, &b, NULL, NULL);
+    ok(!memcmp(&a, &b, sizeof a), "1 and 2 threads give identical statistics");
+    /* conditions x levels: each level's statistics as its own run's */
+    const double levels[2] = {5e-6, 10e-6};
+    spurdyn_mc_stats four[4], one;
+    spurdyn_tolerance_mc(&c, levels, 2, true, 12, 0.9, 0, four, NULL, NULL);
+    bool same = true;
+    for (int k = 0; k < 4; k++) {
+        spurdyn_case p = c;
+        if (k < 2) /* healthy: a run without the pit */
+            spurdyn_tolerance_mc(&p, levels + k, 1, false, 12, 0.9, 0, &one, NULL, NULL);
+        else { /* pitted: the second condition of a one-level run */
+            spurdyn_mc_stats two[2];
+            spurdyn_tolerance_mc(&p, levels + k - 2, 1, true, 12, 0.9, 0, two, NULL, NULL);
+            one = two[1];
+        }
+        same = same && !memcmp(&one, &four[k], sizeof one);
+    }
+    ok(same, "2 conditions x 2 levels: each block's statistics equal its own run's");
+}
+
+/* Counts progress calls and stops after the first (ctx: calls, done). */
+static int stop_at_first(void *ctx, const spurdyn_progress *p)
+{
+    long *seen = ctx;
+    seen[0]++;
+    seen[1] = p->done;
+    return 1;
+}
+
+static void progress_and_stop(void)
+{
+    spurdyn_case c = base_case();
+    const double e[2] = {5e-6, 10e-6};
+    spurdyn_mc_stats st[2];
+    long seen[2] = {0, 0};
+    /* one thread: the groups of 16 in turn; the first group's report stops */
+    spurdyn_status r = spurdyn_tolerance_mc(&c, e, 2, false, 40, 0.9, 1, st, stop_at_first, seen);
+    ok(r == SPURDYN_ERR_INTERRUPTED && seen[0] == 1 && seen[1] == 16,
+       "progress after each group of draws (16 of 80 done); a non-zero return stops the "
+       "study (%s, %ld call)",
+       spurdyn_status_name(r), seen[0]);
 }
 
 int main(void)
 {
     iso_table();
     monte_carlo();
+    progress_and_stop();
     return done_testing();
 }

@@ -65,13 +65,19 @@ enum {
     SPURDYN_MC_NMETRICS
 };
 
-/* Monte Carlo of `draws` profile-error draws of tolerance e [m] on the base
- * case (with its defect when pitted), on `threads` threads (0: default).
- * samples (may be NULL) receives draws x SPURDYN_MC_NMETRICS values (NaN
- * for a failed draw). */
-spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, double tolerance, bool pitted,
-                                    int draws, uint64_t seed, double quantile, int threads,
-                                    spurdyn_mc_stats *out, double *samples);
+/* The Monte Carlo of a tolerance study on the base case: for each
+ * condition (healthy; with its defect too when pitted) and each of the
+ * nlevels tolerances e [m], `draws` profile-error draws (draw i with
+ * errors.seed + i), in the vector lanes in groups of 16
+ * (spurdyn_tolerance_draws) on `threads` threads (0: OpenMP's default);
+ * stats[c * nlevels + l] for condition c, level l. progress (may be NULL)
+ * after each group: draws done of all; its non-zero return, or
+ * base->sim.stop raised, ends the run with SPURDYN_ERR_INTERRUPTED. The
+ * numbers do not depend on the threads or the grouping. */
+spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, const double *tolerances, int nlevels,
+                                    bool pitted, int draws, double quantile, int threads,
+                                    spurdyn_mc_stats *stats, spurdyn_progress_fn progress,
+                                    void *progress_ctx);
 
 /* One draw: the metrics row (SPURDYN_MC_NMETRICS values, NaN where none)
  * of the base case with tolerance e [m] and errors.seed = seed, pitted or
@@ -89,6 +95,12 @@ spurdyn_status spurdyn_tolerance_draws(const spurdyn_case *base, int n, const do
                                        const bool *pitted, const uint64_t *seed, int lanes,
                                        double *const *rows, bool *converged,
                                        spurdyn_status *status);
+
+/* The statistics of `draws` draws from their rows, statuses (failed draws
+ * are left out) and whether each settled (the unconverged are kept). */
+spurdyn_status spurdyn_mc_stats_of_draws(const double *rows, const spurdyn_status *status,
+                                         const bool *converged, int draws, double quantile,
+                                         spurdyn_mc_stats *out);
 
 /* Statistics over draws rows of samples (non-finite values left out). */
 spurdyn_status spurdyn_mc_stats_compute(const double *samples, int draws, int failed,

@@ -19,7 +19,8 @@ import os
 
 import _spurdyn
 
-__all__ = ["Study", "StudyError", "Result", "mesh", "modes", "simulate", "simulate_many"]
+__all__ = ["Study", "StudyError", "Result", "mesh", "modes", "simulate", "simulate_many",
+           "tolerance"]
 
 StudyError = _spurdyn.StudyError
 
@@ -169,3 +170,15 @@ def simulate_many(studies, lanes=0, threads=0):
     Result equals simulate()'s for that study."""
     out = _spurdyn.simulate_many([_study(s) for s in studies], int(lanes), int(threads))
     return [Result(json.loads(summary)) for summary, _ in out]
+
+
+def tolerance(study, progress=None):
+    """The Monte Carlo over per-tooth profile errors of the study's
+    [tolerance] section (`spurdyn tolerance`): a Result with the names of its
+    JSON (levels, their ISO 1328-1 classes, the statistics healthy and
+    pitted, the largest tolerance under the target). The draws run in the
+    vector lanes on tolerance.threads threads. progress, if given, is called
+    on this thread as progress(done, total, elapsed_s) while the draws run
+    (and once at the end); a true return stops the study
+    (KeyboardInterrupt, as Ctrl-C)."""
+    return Result(json.loads(_spurdyn.tolerance(_study(study), progress)))

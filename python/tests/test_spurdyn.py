@@ -201,3 +201,30 @@ def test_modes_equal_the_command():
     names = ("motor", "pinion", "gear", "load", "y1", "y2")
     assert m.record["shape"].tolist() == [[s[k] for k in names]
                                           for s in m.mode_shapes_mass_normalised]
+
+
+def test_tolerance_equals_the_command_and_reports_progress():
+    keys = {"levels_um": [2, 5, 10], "draws": 20, "pitted": True, "target_rms_accel": 30}
+    seen = []
+    t = spurdyn.tolerance(spurdyn.Study(tolerance=keys, errors={"variation": 0.8}),
+                          progress=lambda done, total, s: seen.append((done, total)))
+    want = cli_json("tolerance", "--set", "tolerance.levels_um=2,5,10", "--set",
+                    "tolerance.draws=20", "--set", "tolerance.pitted=true", "--set",
+                    "tolerance.target_rms_accel=30", "--set", "errors.variation=0.8")
+    assert t.to_dict() == want
+    # progress: draws done of 2 conditions x 3 levels x 20, ending at all of them
+    assert seen and seen[-1] == (120, 120)
+    assert all(a[0] <= b[0] for a, b in zip(seen, seen[1:]))
+
+
+def test_a_progress_callback_stops_the_study():
+    calls = []
+
+    def stop(done, total, elapsed_s):
+        calls.append(done)
+        return True
+
+    with pytest.raises(KeyboardInterrupt):
+        spurdyn.tolerance(spurdyn.Study(tolerance={"levels_um": [5, 10], "draws": 2000}),
+                          progress=stop)
+    assert len(calls) == 1 and calls[0] < 4000

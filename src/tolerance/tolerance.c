@@ -217,30 +217,89 @@ spurdyn_status spurdyn_mc_stats_compute(const double *samples, int draws, int fa
     return SPURDYN_OK;
 }
 
-spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, double tolerance, bool pitted,
-                                    int draws, uint64_t seed, double quantile, int threads,
-                                    spurdyn_mc_stats *out, double *samples)
+spurdyn_status spurdyn_mc_stats_of_draws(const double *rows, const spurdyn_status *status,
+                                         const bool *converged, int draws, double quantile,
+                                         spurdyn_mc_stats *out)
 {
-    if (!base || !out || draws < 1 || !(tolerance >= 0) || !(quantile > 0 && quantile < 1))
+    if (!rows || !status || !converged)
         return SPURDYN_ERR_INVALID_ARG;
-    double *v = malloc(sizeof(double) * (size_t)draws * SPURDYN_MC_NMETRICS);
-    if (!v)
-        return SPURDYN_ERR_NOMEM;
     int failed = 0, unconverged = 0;
-#pragma omp parallel for schedule(dynamic, 1)                                                    \
-    num_threads(threads > 0 ? threads : omp_get_max_threads()) reduction(+ : failed, unconverged)
-    for (int i = 0; i < draws; i++) {
-        bool conv;
-        if (spurdyn_tolerance_draw(base, tolerance, pitted, seed + (uint64_t)i,
-                                   v + (size_t)i * SPURDYN_MC_NMETRICS, &conv)) {
-            failed++; /* its row is NaN but for the drawn tooth error */
-            continue;
-        }
-        unconverged += !conv;
+    for (int k = 0; k < draws; k++) {
+        failed += status[k] != SPURDYN_OK;
+        unconverged += status[k] == SPURDYN_OK && !converged[k];
     }
-    spurdyn_status st = spurdyn_mc_stats_compute(v, draws, failed, unconverged, quantile, out);
-    if (!st && samples)
-        memcpy(samples, v, sizeof(double) * (size_t)draws * SPURDYN_MC_NMETRICS);
+    return spurdyn_mc_stats_compute(rows, draws, failed, unconverged, quantile, out);
+}
+
+spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, const double *tolerances, int nlevels,
+                                    bool pitted, int draws, double quantile, int threads,
+                                    spurdyn_mc_stats *stats, spurdyn_progress_fn progress,
+                                    void *progress_ctx)
+{
+    enum { GROUP = 16 }; /* draws in the lanes of one batch */
+    if (!base || !tolerances || !stats || nlevels < 1 || draws < 1 ||
+        !(quantile > 0 && quantile < 1))
+        return SPURDYN_ERR_INVALID_ARG;
+    const long per_cond = (long)nlevels * draws, total = (pitted ? 2 : 1) * per_cond;
+    double *v = malloc(sizeof(double) * (size_t)total * SPURDYN_MC_NMETRICS);
+    bool *conv = calloc((size_t)total, sizeof *conv);
+    spurdyn_status *st = malloc(sizeof *st * (size_t)total);
+    if (!v || !conv || !st) {
+        free(v);
+        free(conv);
+        free(st);
+        return SPURDYN_ERR_NOMEM;
+    }
+    const double t0 = omp_get_wtime();
+    const volatile sig_atomic_t *stop = base->sim.stop;
+    const long groups = (total + GROUP - 1) / GROUP;
+    long done = 0;
+    int failure = 0, stopped = 0;
+#pragma omp parallel for schedule(dynamic, 1)                                                      \
+    num_threads(threads > 0 ? threads : omp_get_max_threads())
+    for (long g = 0; g < groups; g++) {
+        int halt;
+#pragma omp atomic read
+        halt = stopped;
+        if (halt || (stop && *stop))
+            continue;
+        const long p0 = g * GROUP;
+        const int m = total - p0 < GROUP ? (int)(total - p0) : GROUP;
+        double tol[GROUP], *rows[GROUP];
+        bool pit[GROUP];
+        uint64_t seed[GROUP];
+        for (int k = 0; k < m; k++) {
+            const long p = p0 + k; /* condition, level, draw: the draw fastest */
+            tol[k] = tolerances[p % per_cond / draws];
+            pit[k] = p >= per_cond;
+            seed[k] = base->errors.seed + (uint64_t)(p % draws);
+            rows[k] = v + (size_t)p * SPURDYN_MC_NMETRICS;
+        }
+        spurdyn_status s =
+            spurdyn_tolerance_draws(base, m, tol, pit, seed, base->lanes, rows, conv + p0, st + p0);
+#pragma omp critical(spurdyn_tolerance_progress)
+        {
+            if (s)
+                failure = (int)s;
+            done += m;
+            const spurdyn_progress pr = {
+                .done = done, .total = total, .elapsed_s = omp_get_wtime() - t0, .best = NAN};
+            if (progress && progress(progress_ctx, &pr))
+#pragma omp atomic write
+                stopped = 1;
+        }
+    }
+    spurdyn_status r = failure ? (spurdyn_status)failure : SPURDYN_OK;
+    if (!r && (stopped || (stop && *stop)))
+        r = SPURDYN_ERR_INTERRUPTED;
+    for (long c = 0; !r && c * per_cond < total; c++)
+        for (int l = 0; !r && l < nlevels; l++) {
+            const long p = c * per_cond + (long)l * draws;
+            r = spurdyn_mc_stats_of_draws(v + (size_t)p * SPURDYN_MC_NMETRICS, st + p, conv + p,
+                                          draws, quantile, &stats[c * nlevels + l]);
+        }
     free(v);
-    return st;
+    free(conv);
+    free(st);
+    return r;
 }
