@@ -230,7 +230,9 @@ static int run_released(worker *w)
         Py_END_ALLOW_THREADS;
         if (finished)
             break;
-        if (!interrupted && (PyErr_CheckSignals() < 0 || (w->poll && w->poll(w) < 0))) {
+        if (interrupted || w->stop)
+            continue; /* stopping: wait for the run to end */
+        if (PyErr_CheckSignals() < 0 || (w->poll && w->poll(w) < 0)) {
             interrupted = 1;
             w->stop = 1;
         }
