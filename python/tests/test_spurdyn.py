@@ -7,6 +7,7 @@ SPURDYN the command's path."""
 import csv
 import json
 import os
+import re
 import signal
 import subprocess
 import threading
@@ -160,12 +161,37 @@ def test_ctrl_c_stops_a_run_within_a_second():
     assert sent and stopped - sent[0] < 1.0
 
 
+def run_example(name):
+    path = os.path.join(SOURCE, "python", "examples", name)
+    return subprocess.run(["/usr/bin/python3", path], check=True, capture_output=True, text=True,
+                          cwd=os.environ.get("TMPDIR", "/tmp")).stdout
+
+
 @pytest.mark.parametrize("example", ["simulate_case_a.py", "relief_sweep.py"])
 def test_examples_run(example):
-    path = os.path.join(SOURCE, "python", "examples", example)
-    out = subprocess.run(["/usr/bin/python3", path], check=True, capture_output=True, text=True,
-                         cwd=os.environ.get("TMPDIR", "/tmp")).stdout
-    assert "RMS" in out
+    assert "RMS" in run_example(example)
+
+
+def test_minimize_scalar_reproduces_the_optimiser():
+    pytest.importorskip("scipy")
+    out = run_example("minimize_relief.py")  # "C_a = 14.110 um, RMS 4.8305 m/s^2"
+    amount, rms = (float(x) for x in re.search(r"C_a = ([\d.]+) um, RMS ([\d.]+)", out).groups())
+    opt = cli_json("optimise", "--set", "optimise.pitted=false", "--set",
+                   "optimise.global_evaluations=40", "--set", "optimise.local_evaluations=30")
+    best = opt["healthy"]
+    # SciPy's tolerance 0.01 um against the optimiser's; the printed digits
+    assert abs(amount - best["design"]["relief.amount_um"]) < 0.02
+    assert abs(rms - best["objective"]) < 1e-4
+
+
+def test_the_monte_carlo_loop_equals_the_tolerance_study():
+    out = run_example("monte_carlo.py")
+    mean, std, q90 = (float(x) for x in re.search(
+        r"mean ([\d.]+), std ([\d.]+), 90 % quantile ([\d.]+)", out).groups())
+    t = cli_json("tolerance", "--tolerances", "10", "--draws", "100", "--set",
+                 "errors.variation=0.8", "--set", "errors.seed=1")
+    h = t["levels"][0]["healthy"]["rms_bearing_accel"]
+    assert (mean, std, q90) == (round(h["mean"], 4), round(h["std"], 4), round(h["quantile"], 4))
 
 
 def test_mesh_equals_the_command(tmp_path):
