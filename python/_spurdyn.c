@@ -19,8 +19,10 @@
 #include <time.h>
 
 #include "spurdyn/case.h"
+#include "spurdyn/optim.h"
 #include "spurdyn/output.h"
 #include "spurdyn/study.h"
+#include "spurdyn/sweep.h"
 
 static PyObject *study_error; /* spurdyn.StudyError */
 
@@ -605,6 +607,146 @@ static PyObject *py_tolerance(PyObject *mod, PyObject *args)
     return out;
 }
 
+/* ---- sweeps and design tables ---------------------------------------------- */
+
+typedef struct sweep_job {
+    spurdyn_plan_eval eval; /* first: the runner hands the job to the evaluation as its ctx */
+    spurdyn_study_config cfg;
+    spurdyn_plan *plan;
+    size_t record_len;
+    double *records;
+    int *status;
+    long npoints;
+    spurdyn_status st;
+    PyObject *progress; /* a Python callable, or NULL */
+    volatile long done, reported;
+    double t0;
+} sweep_job;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* A finished point (the runner calls it one at a time). */
+static void sweep_done(void *ctx, long point, const double *rec, spurdyn_status st)
+{
+    sweep_job *j = ctx;
+    memcpy(j->records + (size_t)point * j->record_len, rec, sizeof(double) * j->record_len);
+    j->status[point] = (int)st;
+    j->done = j->done + 1;
+}
+
+static void sweep_run(worker *w)
+{
+    sweep_job *j = w->ctx;
+    j->eval.stop = &w->stop;
+    j->t0 = now_s();
+    j->st = j->eval.table
+                ? spurdyn_points_run(j->npoints, NULL, j->record_len, spurdyn_plan_eval_point,
+                                     sweep_done, j, j->cfg.sweep.threads, &w->stop)
+                : spurdyn_points_run_grouped(j->npoints, NULL, j->record_len, 16,
+                                             spurdyn_plan_eval_group, sweep_done, j,
+                                             j->cfg.sweep.threads, &w->stop);
+}
+
+static int sweep_poll(worker *w)
+{
+    sweep_job *j = w->ctx;
+    const long done = j->done;
+    if (!j->progress || done == j->reported)
+        return 0;
+    j->reported = done;
+    PyObject *r =
+        PyObject_CallFunction(j->progress, "lld", done, (long)j->npoints, now_s() - j->t0);
+    if (!r)
+        return -1;
+    const int stop = PyObject_IsTrue(r);
+    Py_DECREF(r);
+    if (stop < 0)
+        return -1;
+    if (stop)
+        w->stop = 1;
+    return 0;
+}
+
+static PyObject *py_sweep(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *study, *progress = Py_None;
+    int table = 0;
+    if (!PyArg_ParseTuple(args, "O|pO", &study, &table, &progress))
+        return NULL;
+    if (progress != Py_None && !PyCallable_Check(progress)) {
+        PyErr_SetString(PyExc_TypeError, "progress must be callable");
+        return NULL;
+    }
+    sweep_job *j = calloc(1, sizeof *j);
+    if (!j)
+        return PyErr_NoMemory();
+    PyObject *out = NULL;
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    if (resolve(study, &j->cfg))
+        goto done;
+    const spurdyn_study *s = ((StudyObject *)study)->s;
+    spurdyn_status st = spurdyn_plan_create(s, &j->plan, &d);
+    if (st) {
+        raise_study_error(st, &d);
+        goto done;
+    }
+    j->eval = (spurdyn_plan_eval){.study = s, .plan = j->plan, .table = table};
+    spurdyn_point_layout_of(&j->cfg, !table && j->cfg.sweep.spectra, !table && j->cfg.sweep.traces,
+                            &j->eval.layout);
+    j->npoints = spurdyn_plan_points(j->plan);
+    j->record_len = table ? SPURDYN_TABLE_RECORD : j->eval.layout.length;
+    j->records = malloc(sizeof(double) * j->record_len * (size_t)(j->npoints ? j->npoints : 1));
+    j->status = malloc(sizeof(int) * (size_t)(j->npoints ? j->npoints : 1));
+    if (!j->records || !j->status) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    for (long i = 0; i < j->npoints; i++)
+        j->status[i] = SPURDYN_POINT_NOT_RUN;
+    j->progress = progress == Py_None ? NULL : progress;
+    j->reported = -1;
+    worker w = {.fn = sweep_run, .ctx = j, .poll = sweep_poll};
+    if (run_released(&w))
+        goto done;
+    if (j->st) {
+        PyErr_SetString(PyExc_MemoryError, spurdyn_status_message(j->st));
+        goto done;
+    }
+    if (w.stop) { /* a progress callback asked to stop */
+        PyErr_SetString(PyExc_KeyboardInterrupt, "the sweep was stopped");
+        goto done;
+    }
+    if (j->progress && sweep_poll(&w) < 0) /* the last progress: all done */
+        goto done;
+    spurdyn_points_report rep = {.study_name = j->cfg.base.name,
+                                 .plan = j->plan,
+                                 .npoints = j->npoints,
+                                 .record_len = j->record_len,
+                                 .records = j->records,
+                                 .status = j->status,
+                                 .table = table,
+                                 .layout = &j->eval.layout,
+                                 .steps_per_mesh = j->cfg.base.sim.steps_per_mesh,
+                                 .pitted = j->cfg.optim.pitted,
+                                 .objective_unit = spurdyn_objective_unit(j->cfg.optim.objective)};
+    char *text = spurdyn_points_report_json(&rep);
+    out = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
+    free(text);
+done:
+    spurdyn_plan_destroy(j->plan);
+    free(j->records);
+    free(j->status);
+    free(j);
+    return out;
+}
+
 /* ---- simulate_many: the lanes and the threads ---------------------------- */
 
 typedef struct many_job {
@@ -680,6 +822,8 @@ static PyMethodDef module_methods[] = {
     {"modes", py_modes, METH_VARARGS, "modes(study): (summary JSON text, {frequency_hz, shape})"},
     {"tolerance", py_tolerance, METH_VARARGS,
      "tolerance(study, progress=None): the tolerance study's JSON text"},
+    {"sweep", py_sweep, METH_VARARGS,
+     "sweep(study, table=False, progress=None): the sweep's or design table's JSON text"},
     {"simulate_many", py_simulate_many, METH_VARARGS,
      "simulate_many(studies, lanes=0, threads=0): [(summary JSON text, None), ...]"},
     {NULL, NULL, 0, NULL},

@@ -173,6 +173,26 @@ spurdyn_status spurdyn_points_simulate(const spurdyn_study_config *const *points
                                        double *const *records, spurdyn_status *status,
                                        spurdyn_diagnostic *why);
 
+/* ---- the points of a plan ---------------------------------------------- */
+
+/* The evaluation of a plan's points for the runner: each point applied to
+ * a copy of the study and resolved, then simulated to its metrics in the
+ * layout (sweeps) or, with table, optimised (design tables). stop (may be
+ * NULL) ends the points' simulations and searches early. */
+typedef struct spurdyn_plan_eval {
+    const spurdyn_study *study;
+    const spurdyn_plan *plan;
+    spurdyn_point_layout layout;
+    bool table;
+    const volatile sig_atomic_t *stop;
+} spurdyn_plan_eval;
+
+/* A spurdyn_point_eval and a spurdyn_points_eval_group over a
+ * spurdyn_plan_eval (ctx): a group's simulations share the lanes. */
+spurdyn_status spurdyn_plan_eval_point(void *ctx, long point, double *record);
+void spurdyn_plan_eval_group(void *ctx, const long *points, int n, double *const *records,
+                             spurdyn_status *status);
+
 /* ---- one point: the optimal relief (design tables) --------------------- */
 
 /* Rows of an optimised point: the baseline (the point's gear as given, no

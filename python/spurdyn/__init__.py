@@ -20,7 +20,7 @@ import os
 import _spurdyn
 
 __all__ = ["Study", "StudyError", "Result", "mesh", "modes", "simulate", "simulate_many",
-           "tolerance"]
+           "sweep", "table", "tolerance"]
 
 StudyError = _spurdyn.StudyError
 
@@ -182,3 +182,18 @@ def tolerance(study, progress=None):
     (and once at the end); a true return stops the study
     (KeyboardInterrupt, as Ctrl-C)."""
     return Result(json.loads(_spurdyn.tolerance(_study(study), progress)))
+
+
+def sweep(study, progress=None):
+    """The steady-state metrics at every point of the study's [sweep] plan
+    (`spurdyn sweep`): a Result with the names of its JSON (axes, points
+    with their values, metrics and status). progress(done, total, elapsed_s)
+    as for tolerance()."""
+    return Result(json.loads(_spurdyn.sweep(_study(study), False, progress)))
+
+
+def table(study, progress=None):
+    """The optimal relief at every point of the study's [sweep] plan, beside
+    the baseline and the classic rule (`spurdyn table`): a Result with the
+    names of its JSON. progress as for sweep()."""
+    return Result(json.loads(_spurdyn.sweep(_study(study), True, progress)))

@@ -254,3 +254,26 @@ def test_a_progress_callback_stops_the_study():
         spurdyn.tolerance(spurdyn.Study(tolerance={"levels_um": [5, 10], "draws": 2000}),
                           progress=stop)
     assert len(calls) == 1 and calls[0] < 4000
+
+
+def test_sweep_equals_the_command():
+    path = os.path.join(SOURCE, "studies", "fig18-defect-width-b.ini")
+    seen = []
+    s = spurdyn.sweep(spurdyn.Study(path), progress=lambda d, n, t: seen.append((d, n)))
+    assert s.to_dict() == cli_json("sweep", path)
+    assert seen[-1] == (16, 16) and s.points_total == 16
+    lhs = os.path.join(SOURCE, "studies", "lhs-relief-case-a.ini")
+    assert spurdyn.sweep(spurdyn.Study(lhs, sweep={"samples": 5})).to_dict() == cli_json(
+        "sweep", lhs, "--set", "sweep.samples=5")
+
+
+def test_table_equals_the_command():
+    path = os.path.join(SOURCE, "studies", "table-case-a.ini")
+    small = {"sweep": {"values1": [50, 100], "values2": 1500},
+             "optimise": {"global_evaluations": 20, "local_evaluations": 10}}
+    t = spurdyn.table(spurdyn.Study(path, **small))
+    assert t.to_dict() == cli_json("table", path, "--set", "sweep.values1=50,100", "--set",
+                                   "sweep.values2=1500", "--set",
+                                   "optimise.global_evaluations=20", "--set",
+                                   "optimise.local_evaluations=10")
+    assert [p["status"] for p in t.points] == ["ok", "ok"]

@@ -12,72 +12,6 @@
 #include "spurdyn/output.h"
 #include "spurdyn/sweep.h"
 
-/* ---- evaluation of one point ------------------------------------------- */
-
-typedef struct sweep_ctx {
-    const spurdyn_study *study;
-    const spurdyn_plan *plan;
-    spurdyn_point_layout layout;
-    bool table;
-} sweep_ctx;
-
-static spurdyn_status sweep_eval(void *ctx, long point, double *rec)
-{
-    const sweep_ctx *c = ctx;
-    spurdyn_study *s;
-    spurdyn_status st = spurdyn_study_copy(c->study, &s);
-    if (st)
-        return st;
-    spurdyn_study_config cs;
-    if (!(st = spurdyn_plan_apply(c->plan, point, s, NULL)) &&
-        !(st = spurdyn_study_resolve(s, &cs, NULL))) {
-        st = c->table ? spurdyn_point_optimise(&cs, rec, &cli_interrupted, NULL)
-                      : spurdyn_point_simulate(&cs, &c->layout, rec, NULL);
-    }
-    spurdyn_study_destroy(s);
-    return st;
-}
-
-/* Sweep points in groups: their simulations share the lanes of a batch. */
-static void sweep_eval_group(void *ctx, const long *points, int n, double *const *recs,
-                             spurdyn_status *status)
-{
-    const sweep_ctx *c = ctx;
-    spurdyn_study_config *cs = malloc(sizeof *cs * (size_t)n);
-    const spurdyn_study_config **cp = malloc(sizeof *cp * (size_t)n);
-    double **rp = malloc(sizeof *rp * (size_t)n);
-    int *at = malloc(sizeof *at * (size_t)n);
-    spurdyn_status *st = malloc(sizeof *st * (size_t)n);
-    if (!cs || !cp || !rp || !at || !st) {
-        for (int k = 0; k < n; k++)
-            status[k] = SPURDYN_ERR_NOMEM;
-        goto out;
-    }
-    int m = 0;
-    for (int k = 0; k < n; k++) {
-        spurdyn_study *s;
-        if ((status[k] = spurdyn_study_copy(c->study, &s)))
-            continue;
-        if (!(status[k] = spurdyn_plan_apply(c->plan, points[k], s, NULL)) &&
-            !(status[k] = spurdyn_study_resolve(s, &cs[m], NULL))) {
-            cp[m] = &cs[m];
-            rp[m] = recs[k];
-            at[m++] = k;
-        }
-        spurdyn_study_destroy(s);
-    }
-    spurdyn_status all =
-        spurdyn_points_simulate(cp, m, &c->layout, m ? cs[0].base.lanes : 0, rp, st, NULL);
-    for (int q = 0; q < m; q++)
-        status[at[q]] = all ? all : st[q];
-out:
-    free(cs);
-    free(cp);
-    free(rp);
-    free(at);
-    free(st);
-}
-
 /* ---- sweep and table --------------------------------------------------- */
 
 static int stage_points(spurdyn_output *out, const void *rep)
@@ -128,15 +62,16 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
         spurdyn_plan_destroy(plan);
         return cli_fail(opt, study, st, &diag);
     }
-    sweep_ctx ctx = {.study = study, .plan = plan, .table = table};
+    spurdyn_plan_eval ctx = {
+        .study = study, .plan = plan, .table = table, .stop = &cli_interrupted};
     spurdyn_point_layout_of(&cfg, !table && cfg.sweep.spectra, !table && cfg.sweep.traces,
                             &ctx.layout);
     rep.layout = &ctx.layout;
     cli_points pts = {.what = table ? "table" : "sweep",
                       .npoints = spurdyn_plan_points(plan),
                       .record_len = table ? SPURDYN_TABLE_RECORD : ctx.layout.length,
-                      .eval = sweep_eval,
-                      .eval_group = table ? NULL : sweep_eval_group,
+                      .eval = spurdyn_plan_eval_point,
+                      .eval_group = table ? NULL : spurdyn_plan_eval_group,
                       .group = 16,
                       .ctx = &ctx,
                       .threads = cfg.sweep.threads};

@@ -320,3 +320,63 @@ spurdyn_status spurdyn_point_optimise(const spurdyn_study_config *c, double *rec
     spurdyn_optimizer_destroy(o);
     return st;
 }
+
+/* ---- the points of a plan ------------------------------------------------- */
+
+spurdyn_status spurdyn_plan_eval_point(void *ctx, long point, double *rec)
+{
+    const spurdyn_plan_eval *c = ctx;
+    spurdyn_study *s;
+    spurdyn_status st = spurdyn_study_copy(c->study, &s);
+    if (st)
+        return st;
+    spurdyn_study_config cs;
+    if (!(st = spurdyn_plan_apply(c->plan, point, s, NULL)) &&
+        !(st = spurdyn_study_resolve(s, &cs, NULL))) {
+        cs.base.sim.stop = c->stop;
+        st = c->table ? spurdyn_point_optimise(&cs, rec, c->stop, NULL)
+                      : spurdyn_point_simulate(&cs, &c->layout, rec, NULL);
+    }
+    spurdyn_study_destroy(s);
+    return st;
+}
+
+void spurdyn_plan_eval_group(void *ctx, const long *points, int n, double *const *recs,
+                             spurdyn_status *status)
+{
+    const spurdyn_plan_eval *c = ctx;
+    spurdyn_study_config *cs = malloc(sizeof *cs * (size_t)n);
+    const spurdyn_study_config **cp = malloc(sizeof *cp * (size_t)n);
+    double **rp = malloc(sizeof *rp * (size_t)n);
+    int *at = malloc(sizeof *at * (size_t)n);
+    spurdyn_status *st = malloc(sizeof *st * (size_t)n);
+    if (!cs || !cp || !rp || !at || !st) {
+        for (int k = 0; k < n; k++)
+            status[k] = SPURDYN_ERR_NOMEM;
+        goto out;
+    }
+    int m = 0;
+    for (int k = 0; k < n; k++) {
+        spurdyn_study *s;
+        if ((status[k] = spurdyn_study_copy(c->study, &s)))
+            continue;
+        if (!(status[k] = spurdyn_plan_apply(c->plan, points[k], s, NULL)) &&
+            !(status[k] = spurdyn_study_resolve(s, &cs[m], NULL))) {
+            cs[m].base.sim.stop = c->stop;
+            cp[m] = &cs[m];
+            rp[m] = recs[k];
+            at[m++] = k;
+        }
+        spurdyn_study_destroy(s);
+    }
+    spurdyn_status all =
+        spurdyn_points_simulate(cp, m, &c->layout, m ? cs[0].base.lanes : 0, rp, st, NULL);
+    for (int q = 0; q < m; q++)
+        status[at[q]] = all ? all : st[q];
+out:
+    free(cs);
+    free(cp);
+    free(rp);
+    free(at);
+    free(st);
+}
