@@ -65,6 +65,18 @@ enum {
     SPURDYN_MC_NMETRICS
 };
 
+/* Draws of a tolerance study picked by index (for runners that journal
+ * them): point p is condition p / (nlevels draws) (0 healthy, 1 with the
+ * defect), level p % (nlevels draws) / draws and draw p % draws (errors.seed
+ * + draw); rows[k], converged[k] (may be NULL) and status[k] for points[k],
+ * in the lanes of one batch per 64 points (a batch that cannot run gives
+ * its status to each of its points). Returns SPURDYN_OK or the first such
+ * failure. */
+spurdyn_status spurdyn_tolerance_points(const spurdyn_case *base, const double *tolerances,
+                                        int nlevels, int draws, const long *points, int n,
+                                        double *const *rows, bool *converged,
+                                        spurdyn_status *status);
+
 /* The Monte Carlo of a tolerance study on the base case: for each
  * condition (healthy; with its defect too when pitted) and each of the
  * nlevels tolerances e [m], `draws` profile-error draws (draw i with

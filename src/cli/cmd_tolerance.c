@@ -14,11 +14,10 @@ static const char *opt_tol, *opt_draws, *opt_quantile, *opt_target, *opt_pitted;
 
 #define MAX_LEVELS SPURDYN_TOLERANCE_MAX_LEVELS
 
-/* A draw of the Monte Carlo: point (condition, level, draw), draw fastest. */
+/* The draws of the Monte Carlo, by point (spurdyn_tolerance_points). */
 typedef struct tol_ctx {
     const spurdyn_case *base;
-    const double *levels;
-    int nlev, draws;
+    const spurdyn_tolerance_config *cfg;
 } tol_ctx;
 
 enum { TOL_RECORD = SPURDYN_MC_NMETRICS + 1 }; /* the metrics, then converged */
@@ -27,50 +26,44 @@ enum { TOL_RECORD = SPURDYN_MC_NMETRICS + 1 }; /* the metrics, then converged */
 static void tol_eval_group(void *ctx, const long *points, int n, double *const *recs,
                            spurdyn_status *status)
 {
-    enum { G = 64 };
     const tol_ctx *t = ctx;
-    const long per_cond = (long)t->nlev * t->draws;
-    double tol[G];
-    bool pitted[G], conv[G];
-    uint64_t seed[G];
-    for (int k0 = 0; k0 < n; k0 += G) {
-        const int m = n - k0 < G ? n - k0 : G;
-        for (int k = 0; k < m; k++) {
-            const long point = points[k0 + k];
-            tol[k] = t->levels[point % per_cond / t->draws] * 1e-6;
-            pitted[k] = point / per_cond == 1;
-            seed[k] = t->base->errors.seed + (uint64_t)(point % t->draws);
-        }
-        spurdyn_status st = spurdyn_tolerance_draws(t->base, m, tol, pitted, seed, t->base->lanes,
-                                                    recs + k0, conv, status + k0);
-        for (int k = 0; k < m; k++) {
-            if (st)
-                status[k0 + k] = st;
-            recs[k0 + k][SPURDYN_MC_NMETRICS] = !st && conv[k];
-        }
+    bool *conv = malloc(sizeof *conv * (size_t)n);
+    if (!conv) {
+        for (int k = 0; k < n; k++)
+            status[k] = SPURDYN_ERR_NOMEM;
+        return;
     }
+    /* a batch that cannot run gives its status to each of its draws */
+    spurdyn_tolerance_points(t->base, t->cfg->levels, t->cfg->nlevels, t->cfg->draws, points, n,
+                             recs, conv, status);
+    for (int k = 0; k < n; k++)
+        recs[k][SPURDYN_MC_NMETRICS] = conv[k];
+    free(conv);
 }
 
 /* The statistics of each condition and level from the draws' records. */
 static int tol_stats(const cli_points *pts, const spurdyn_tolerance_config *c, int conds,
                      spurdyn_mc_stats st[2][MAX_LEVELS])
 {
-    double *samples = malloc(sizeof(double) * (size_t)c->draws * SPURDYN_MC_NMETRICS);
-    int bad = !samples;
+    const size_t d = (size_t)c->draws;
+    double *samples = malloc(sizeof(double) * d * SPURDYN_MC_NMETRICS);
+    spurdyn_status *status = malloc(sizeof *status * d);
+    bool *conv = malloc(sizeof *conv * d);
+    int bad = !samples || !status || !conv;
     for (int k = 0; k < conds && !bad; k++)
         for (int i = 0; i < c->nlevels && !bad; i++) {
-            int failed = 0, unconverged = 0;
-            for (int d = 0; d < c->draws; d++) {
-                const long pt = ((long)k * c->nlevels + i) * c->draws + d;
-                const double *r = pts->records + (size_t)pt * TOL_RECORD;
-                memcpy(samples + (size_t)d * SPURDYN_MC_NMETRICS, r,
-                       sizeof(double) * SPURDYN_MC_NMETRICS);
-                failed += pts->status[pt] != SPURDYN_OK;
-                unconverged += pts->status[pt] == SPURDYN_OK && r[SPURDYN_MC_NMETRICS] == 0.0;
+            for (size_t q = 0; q < d; q++) {
+                const size_t pt = ((size_t)k * (size_t)c->nlevels + (size_t)i) * d + q;
+                const double *r = pts->records + pt * TOL_RECORD;
+                memcpy(samples + q * SPURDYN_MC_NMETRICS, r, sizeof(double) * SPURDYN_MC_NMETRICS);
+                status[q] = (spurdyn_status)pts->status[pt];
+                conv[q] = r[SPURDYN_MC_NMETRICS] != 0.0;
             }
-            bad = spurdyn_mc_stats_compute(samples, c->draws, failed, unconverged, c->quantile,
-                                           &st[k][i]) != SPURDYN_OK;
+            bad = spurdyn_mc_stats_of_draws(samples, status, conv, c->draws, c->quantile,
+                                            &st[k][i]) != SPURDYN_OK;
         }
+    free(status);
+    free(conv);
     free(samples);
     if (bad)
         fprintf(stderr, "spurdyn: error: the Monte Carlo statistics failed\n");
@@ -120,10 +113,7 @@ static int run_tolerance(const cli_options *opt, spurdyn_study *study)
     if (d.cfg.base.errors.variation == 0.0 && !opt->quiet && cli_mpi_rank() == 0)
         fprintf(stderr, "spurdyn: warning: errors.variation = 0: every tooth gets the same error "
                         "e, so all draws are identical (set errors.variation, e.g. 0.5)\n");
-    tol_ctx tc = {.base = &d.cfg.base,
-                  .levels = tcfg->levels_um,
-                  .nlev = tcfg->nlevels,
-                  .draws = tcfg->draws};
+    tol_ctx tc = {.base = &d.cfg.base, .cfg = tcfg};
     cli_points pts = {.what = "tolerance",
                       .npoints = (long)conds * tcfg->nlevels * tcfg->draws,
                       .record_len = TOL_RECORD,

@@ -217,6 +217,40 @@ spurdyn_status spurdyn_mc_stats_compute(const double *samples, int draws, int fa
     return SPURDYN_OK;
 }
 
+spurdyn_status spurdyn_tolerance_points(const spurdyn_case *base, const double *tolerances,
+                                        int nlevels, int draws, const long *points, int n,
+                                        double *const *rows, bool *converged,
+                                        spurdyn_status *status)
+{
+    enum { G = 64 }; /* draws in the lanes of one batch */
+    if (!base || !tolerances || nlevels < 1 || draws < 1 || (n > 0 && (!points || !rows)))
+        return SPURDYN_ERR_INVALID_ARG;
+    const long per_cond = (long)nlevels * draws;
+    double tol[G];
+    bool pitted[G], conv[G];
+    uint64_t seed[G];
+    spurdyn_status first = SPURDYN_OK;
+    for (int k0 = 0; k0 < n; k0 += G) {
+        const int m = n - k0 < G ? n - k0 : G;
+        for (int k = 0; k < m; k++) {
+            const long p = points[k0 + k]; /* condition, level, draw: the draw fastest */
+            tol[k] = tolerances[p % per_cond / draws];
+            pitted[k] = p / per_cond == 1;
+            seed[k] = base->errors.seed + (uint64_t)(p % draws);
+        }
+        spurdyn_status st = spurdyn_tolerance_draws(base, m, tol, pitted, seed, base->lanes,
+                                                    rows + k0, conv, status + k0);
+        for (int k = 0; k < m; k++) {
+            if (st)
+                status[k0 + k] = st;
+            if (converged)
+                converged[k0 + k] = !st && conv[k];
+        }
+        first = first ? first : st;
+    }
+    return first;
+}
+
 spurdyn_status spurdyn_mc_stats_of_draws(const double *rows, const spurdyn_status *status,
                                          const bool *converged, int draws, double quantile,
                                          spurdyn_mc_stats *out)
@@ -265,18 +299,14 @@ spurdyn_status spurdyn_tolerance_mc(const spurdyn_case *base, const double *tole
             continue;
         const long p0 = g * GROUP;
         const int m = total - p0 < GROUP ? (int)(total - p0) : GROUP;
-        double tol[GROUP], *rows[GROUP];
-        bool pit[GROUP];
-        uint64_t seed[GROUP];
+        long points[GROUP];
+        double *rows[GROUP];
         for (int k = 0; k < m; k++) {
-            const long p = p0 + k; /* condition, level, draw: the draw fastest */
-            tol[k] = tolerances[p % per_cond / draws];
-            pit[k] = p >= per_cond;
-            seed[k] = base->errors.seed + (uint64_t)(p % draws);
-            rows[k] = v + (size_t)p * SPURDYN_MC_NMETRICS;
+            points[k] = p0 + k;
+            rows[k] = v + (size_t)(p0 + k) * SPURDYN_MC_NMETRICS;
         }
-        spurdyn_status s =
-            spurdyn_tolerance_draws(base, m, tol, pit, seed, base->lanes, rows, conv + p0, st + p0);
+        spurdyn_status s = spurdyn_tolerance_points(base, tolerances, nlevels, draws, points, m,
+                                                    rows, conv + p0, st + p0);
 #pragma omp critical(spurdyn_tolerance_progress)
         {
             if (s)
