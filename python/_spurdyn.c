@@ -12,6 +12,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <numpy/arrayobject.h>
 #pragma GCC diagnostic pop
+#include <omp.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -176,17 +177,69 @@ static int resolve(PyObject *obj, spurdyn_study_config *cfg)
 
 /* ---- runs on a worker thread -------------------------------------------- */
 
+/* A Python progress callback and the last progress of a run: written on
+ * the run's threads (progress_store), read at the polls. */
+typedef struct py_progress {
+    PyObject *fn; /* progress(done, total, elapsed_s), or NULL */
+    volatile long done, total, reported;
+    volatile double elapsed;
+} py_progress;
+
+/* The optional progress argument: None or a callable. */
+static int progress_arg(PyObject *arg, py_progress *p)
+{
+    p->reported = -1;
+    if (arg == Py_None)
+        return 0;
+    if (!PyCallable_Check(arg)) {
+        PyErr_SetString(PyExc_TypeError, "progress must be callable");
+        return -1;
+    }
+    p->fn = arg;
+    return 0;
+}
+
+/* A spurdyn_progress_fn keeping the library's progress for the polls. */
+static int progress_store(void *ctx, const spurdyn_progress *pr)
+{
+    py_progress *p = ctx;
+    p->total = pr->total;
+    p->elapsed = pr->elapsed_s;
+    p->done = pr->done;
+    return 0;
+}
+
 typedef struct worker {
     void (*fn)(struct worker *w);
     void *ctx;
-    /* called with the interpreter lock at each poll (may be NULL): -1 with
-     * a Python exception set stops the run */
-    int (*poll)(struct worker *w);
+    py_progress *progress;      /* called at the polls when given */
     volatile sig_atomic_t stop; /* raised by Ctrl-C: the library's runs poll it */
     pthread_mutex_t lock;
     pthread_cond_t done_cv;
     int done;
 } worker;
+
+/* The Python progress callback, with the interpreter lock, when the
+ * progress moved: a true return asks the run to stop; -1 with the
+ * callback's exception set stops it too. */
+static int progress_poll(worker *w)
+{
+    py_progress *p = w->progress;
+    const long done = p ? p->done : 0;
+    if (!p || !p->fn || done == p->reported)
+        return 0;
+    p->reported = done;
+    PyObject *r = PyObject_CallFunction(p->fn, "lld", done, (long)p->total, p->elapsed);
+    if (!r)
+        return -1;
+    const int stop = PyObject_IsTrue(r);
+    Py_DECREF(r);
+    if (stop < 0)
+        return -1;
+    if (stop)
+        w->stop = 1;
+    return 0;
+}
 
 static void *worker_main(void *arg)
 {
@@ -234,7 +287,7 @@ static int run_released(worker *w)
             break;
         if (interrupted || w->stop)
             continue; /* stopping: wait for the run to end */
-        if (PyErr_CheckSignals() < 0 || (w->poll && w->poll(w) < 0)) {
+        if (PyErr_CheckSignals() < 0 || progress_poll(w) < 0) {
             interrupted = 1;
             w->stop = 1;
         }
@@ -498,46 +551,12 @@ static PyObject *py_modes(PyObject *mod, PyObject *args)
 
 typedef struct tol_job {
     spurdyn_study_config cfg;
-    double tolerances[SPURDYN_TOLERANCE_MAX_LEVELS]; /* [m] */
     spurdyn_mc_stats stats[2][SPURDYN_TOLERANCE_MAX_LEVELS];
     spurdyn_case_model cm;
     spurdyn_diagnostic why;
     spurdyn_status st;
-    PyObject *progress; /* a Python callable, or NULL */
-    volatile long done, total, reported;
-    volatile double elapsed;
+    py_progress progress;
 } tol_job;
-
-/* The library's progress (a worker thread): kept for the next poll. */
-static int tol_progress(void *ctx, const spurdyn_progress *p)
-{
-    tol_job *j = ctx;
-    j->total = p->total;
-    j->elapsed = p->elapsed_s;
-    j->done = p->done;
-    return 0;
-}
-
-/* The Python progress callback, at a poll: progress(done, total, elapsed_s);
- * a true return stops the study, an exception stops it and is raised. */
-static int tol_poll(worker *w)
-{
-    tol_job *j = w->ctx;
-    const long done = j->done;
-    if (!j->progress || done == j->reported)
-        return 0;
-    j->reported = done;
-    PyObject *r = PyObject_CallFunction(j->progress, "lld", done, (long)j->total, j->elapsed);
-    if (!r)
-        return -1;
-    const int stop = PyObject_IsTrue(r);
-    Py_DECREF(r);
-    if (stop < 0)
-        return -1;
-    if (stop)
-        w->stop = 1;
-    return 0;
-}
 
 static void tol_run(worker *w)
 {
@@ -549,8 +568,8 @@ static void tol_run(worker *w)
     const spurdyn_tolerance_config *t = &j->cfg.tolerance;
     j->cfg.base.sim.stop = &w->stop;
     spurdyn_mc_stats stats[2 * SPURDYN_TOLERANCE_MAX_LEVELS];
-    j->st = spurdyn_tolerance_mc(&j->cfg.base, j->tolerances, t->nlevels, t->pitted, t->draws,
-                                 t->quantile, t->threads, stats, tol_progress, j);
+    j->st = spurdyn_tolerance_mc(&j->cfg.base, t->levels, t->nlevels, t->pitted, t->draws,
+                                 t->quantile, t->threads, stats, progress_store, &j->progress);
     for (int c = 0; !j->st && c < (t->pitted ? 2 : 1); c++)
         for (int l = 0; l < t->nlevels; l++)
             j->stats[c][l] = stats[c * t->nlevels + l];
@@ -562,21 +581,13 @@ static PyObject *py_tolerance(PyObject *mod, PyObject *args)
     PyObject *study, *progress = Py_None;
     if (!PyArg_ParseTuple(args, "O|O", &study, &progress))
         return NULL;
-    if (progress != Py_None && !PyCallable_Check(progress)) {
-        PyErr_SetString(PyExc_TypeError, "progress must be callable");
-        return NULL;
-    }
     tol_job *j = calloc(1, sizeof *j);
     if (!j)
         return PyErr_NoMemory();
     PyObject *out = NULL;
-    if (!resolve(study, &j->cfg)) {
+    if (!progress_arg(progress, &j->progress) && !resolve(study, &j->cfg)) {
         const spurdyn_tolerance_config *t = &j->cfg.tolerance;
-        for (int l = 0; l < t->nlevels; l++)
-            j->tolerances[l] = t->levels_um[l] * 1e-6; /* as the command draws them */
-        j->progress = progress == Py_None ? NULL : progress;
-        j->reported = -1;
-        worker w = {.fn = tol_run, .ctx = j, .poll = tol_poll};
+        worker w = {.fn = tol_run, .ctx = j, .progress = &j->progress};
         if (!run_released(&w)) {
             if (j->st == SPURDYN_ERR_NOMEM)
                 PyErr_NoMemory();
@@ -597,7 +608,7 @@ static PyObject *py_tolerance(PyObject *mod, PyObject *args)
                 char *text = spurdyn_tolerance_report_json(&rep);
                 out = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
                 free(text);
-                if (out && j->progress && tol_poll(&w) < 0) /* the last progress: all done */
+                if (out && progress_poll(&w) < 0) /* the last progress: all done */
                     Py_CLEAR(out);
             }
         }
@@ -618,17 +629,9 @@ typedef struct sweep_job {
     int *status;
     long npoints;
     spurdyn_status st;
-    PyObject *progress; /* a Python callable, or NULL */
-    volatile long done, reported;
-    double t0;
+    py_progress progress;
+    double t0; /* the run's start (omp_get_wtime) */
 } sweep_job;
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* A finished point (the runner calls it one at a time). */
 static void sweep_done(void *ctx, long point, const double *rec, spurdyn_status st)
@@ -636,40 +639,21 @@ static void sweep_done(void *ctx, long point, const double *rec, spurdyn_status 
     sweep_job *j = ctx;
     memcpy(j->records + (size_t)point * j->record_len, rec, sizeof(double) * j->record_len);
     j->status[point] = (int)st;
-    j->done = j->done + 1;
+    j->progress.elapsed = omp_get_wtime() - j->t0;
+    j->progress.done = j->progress.done + 1;
 }
 
 static void sweep_run(worker *w)
 {
     sweep_job *j = w->ctx;
     j->eval.stop = &w->stop;
-    j->t0 = now_s();
+    j->t0 = omp_get_wtime();
     j->st = j->eval.table
                 ? spurdyn_points_run(j->npoints, NULL, j->record_len, spurdyn_plan_eval_point,
                                      sweep_done, j, j->cfg.sweep.threads, &w->stop)
                 : spurdyn_points_run_grouped(j->npoints, NULL, j->record_len, 16,
                                              spurdyn_plan_eval_group, sweep_done, j,
                                              j->cfg.sweep.threads, &w->stop);
-}
-
-static int sweep_poll(worker *w)
-{
-    sweep_job *j = w->ctx;
-    const long done = j->done;
-    if (!j->progress || done == j->reported)
-        return 0;
-    j->reported = done;
-    PyObject *r =
-        PyObject_CallFunction(j->progress, "lld", done, (long)j->npoints, now_s() - j->t0);
-    if (!r)
-        return -1;
-    const int stop = PyObject_IsTrue(r);
-    Py_DECREF(r);
-    if (stop < 0)
-        return -1;
-    if (stop)
-        w->stop = 1;
-    return 0;
 }
 
 static PyObject *py_sweep(PyObject *mod, PyObject *args)
@@ -679,17 +663,13 @@ static PyObject *py_sweep(PyObject *mod, PyObject *args)
     int table = 0;
     if (!PyArg_ParseTuple(args, "O|pO", &study, &table, &progress))
         return NULL;
-    if (progress != Py_None && !PyCallable_Check(progress)) {
-        PyErr_SetString(PyExc_TypeError, "progress must be callable");
-        return NULL;
-    }
     sweep_job *j = calloc(1, sizeof *j);
     if (!j)
         return PyErr_NoMemory();
     PyObject *out = NULL;
     spurdyn_diagnostic d;
     spurdyn_diagnostic_clear(&d);
-    if (resolve(study, &j->cfg))
+    if (progress_arg(progress, &j->progress) || resolve(study, &j->cfg))
         goto done;
     const spurdyn_study *s = ((StudyObject *)study)->s;
     spurdyn_status st = spurdyn_plan_create(s, &j->plan, &d);
@@ -710,9 +690,8 @@ static PyObject *py_sweep(PyObject *mod, PyObject *args)
     }
     for (long i = 0; i < j->npoints; i++)
         j->status[i] = SPURDYN_POINT_NOT_RUN;
-    j->progress = progress == Py_None ? NULL : progress;
-    j->reported = -1;
-    worker w = {.fn = sweep_run, .ctx = j, .poll = sweep_poll};
+    j->progress.total = j->npoints;
+    worker w = {.fn = sweep_run, .ctx = j, .progress = &j->progress};
     if (run_released(&w))
         goto done;
     if (j->st) {
@@ -723,7 +702,7 @@ static PyObject *py_sweep(PyObject *mod, PyObject *args)
         PyErr_SetString(PyExc_KeyboardInterrupt, "the sweep was stopped");
         goto done;
     }
-    if (j->progress && sweep_poll(&w) < 0) /* the last progress: all done */
+    if (progress_poll(&w) < 0) /* the last progress: all done */
         goto done;
     spurdyn_points_report rep = {.study_name = j->cfg.base.name,
                                  .plan = j->plan,

@@ -5,7 +5,8 @@
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
+
+#include <omp.h>
 
 /* The scaled norm's scales: the static mesh deflection mapped to each
  * coordinate, times w_m for velocities (as in the steady-state test). */
@@ -116,14 +117,6 @@ spurdyn_status spurdyn_poincare(const spurdyn_model *m, const spurdyn_sim_settin
     return st;
 }
 
-/* A monotonic clock [s]. */
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 spurdyn_status spurdyn_sweep_run(const spurdyn_sweep_spec *spec, const double *values, int nvalues,
                                  double *dte, double *dte_rate, double *rms, double *loss,
                                  spurdyn_progress_fn progress, void *progress_ctx)
@@ -137,7 +130,7 @@ spurdyn_status spurdyn_sweep_run(const spurdyn_sweep_spec *spec, const double *v
     double y[SPURDYN_STATE_DIM];
     bool have = false;
     spurdyn_status result = SPURDYN_OK;
-    const double t_start = now();
+    const double t_start = omp_get_wtime();
     for (int v = 0; v < nvalues; v++) {
         spurdyn_system_params sys = spec->system;
         double speed = spec->speed, torque = spec->torque;
@@ -185,7 +178,7 @@ spurdyn_status spurdyn_sweep_run(const spurdyn_sweep_spec *spec, const double *v
         }
         spurdyn_model_destroy(m);
         const spurdyn_progress done = {
-            .done = v + 1, .total = nvalues, .elapsed_s = now() - t_start, .best = NAN};
+            .done = v + 1, .total = nvalues, .elapsed_s = omp_get_wtime() - t_start, .best = NAN};
         if (progress && progress(progress_ctx, &done))
             break;
     }
