@@ -20,7 +20,6 @@
 #include <time.h>
 
 #include "spurdyn/case.h"
-#include "spurdyn/optim.h"
 #include "spurdyn/output.h"
 #include "spurdyn/study.h"
 #include "spurdyn/sweep.h"
@@ -596,14 +595,8 @@ static PyObject *py_tolerance(PyObject *mod, PyObject *args)
             else if (j->st)
                 raise_study_error(j->st, &j->why);
             else {
-                spurdyn_tolerance_report rep = {.study_name = j->cfg.base.name,
-                                                .cfg = t,
-                                                .variation = j->cfg.base.errors.variation,
-                                                .seed = j->cfg.base.errors.seed,
-                                                .module_mm = j->cfg.base.gear.module * 1e3,
-                                                .ref_diameter_mm =
-                                                    2e3 * j->cm.geometry.ref_radius[0],
-                                                .conditions = t->pitted ? 2 : 1};
+                spurdyn_tolerance_report rep = {
+                    .base = &j->cfg.base, .cfg = t, .geometry = &j->cm.geometry};
                 memcpy(rep.stats, j->stats, sizeof rep.stats);
                 char *text = spurdyn_tolerance_report_json(&rep);
                 out = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
@@ -704,17 +697,14 @@ static PyObject *py_sweep(PyObject *mod, PyObject *args)
     }
     if (progress_poll(&w) < 0) /* the last progress: all done */
         goto done;
-    spurdyn_points_report rep = {.study_name = j->cfg.base.name,
+    spurdyn_points_report rep = {.cfg = &j->cfg,
                                  .plan = j->plan,
                                  .npoints = j->npoints,
                                  .record_len = j->record_len,
                                  .records = j->records,
                                  .status = j->status,
                                  .table = table,
-                                 .layout = &j->eval.layout,
-                                 .steps_per_mesh = j->cfg.base.sim.steps_per_mesh,
-                                 .pitted = j->cfg.optim.pitted,
-                                 .objective_unit = spurdyn_objective_unit(j->cfg.optim.objective)};
+                                 .layout = &j->eval.layout};
     char *text = spurdyn_points_report_json(&rep);
     out = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
     free(text);

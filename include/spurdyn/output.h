@@ -127,7 +127,7 @@ char *spurdyn_modes_report_json(const spurdyn_case *c, const spurdyn_model *m,
 /* The finished points of a sweep (records of spurdyn_point_simulate) or a
  * design table (records of spurdyn_point_optimise). */
 typedef struct spurdyn_points_report {
-    const char *study_name;
+    const spurdyn_study_config *cfg; /* the study: its name, steps per mesh, objective */
     const spurdyn_plan *plan;
     long npoints;
     size_t record_len;
@@ -137,12 +137,8 @@ typedef struct spurdyn_points_report {
     bool interrupted;      /* a run stopped on request: the points not run are "not_run" */
     /* sweeps */
     const spurdyn_point_layout *layout;
-    int steps_per_mesh;
     int metrics[SPURDYN_REPORT_MAX_METRICS]; /* plotted over the axes */
     int nmetrics;
-    /* design tables */
-    bool pitted;                /* the records carry the pitted optimum */
-    const char *objective_unit; /* of the objective */
 } spurdyn_points_report;
 
 /* The report as JSON text or as a Markdown table (caller frees; NULL when
@@ -159,13 +155,10 @@ spurdyn_status spurdyn_output_points_report(spurdyn_output *o, const spurdyn_poi
 
 /* The statistics of a Monte Carlo over profile-error tolerances. */
 typedef struct spurdyn_tolerance_report {
-    const char *study_name;
-    const spurdyn_tolerance_config *cfg;
-    double variation;                  /* errors.variation */
-    uint64_t seed;                     /* errors.seed: draw i uses seed + i */
-    double module_mm, ref_diameter_mm; /* the pinion's: its ISO 1328-1 classes */
-    int conditions;                    /* 1: healthy; 2: also pitted */
-    spurdyn_mc_stats stats[2][SPURDYN_TOLERANCE_MAX_LEVELS];
+    const spurdyn_case *base; /* its name, errors (variation; seed: draw i uses seed + i) */
+    const spurdyn_tolerance_config *cfg; /* levels, draws, quantile, target; pitted */
+    const spurdyn_geometry *geometry;    /* the pinion's module and diameter: its classes */
+    spurdyn_mc_stats stats[2][SPURDYN_TOLERANCE_MAX_LEVELS]; /* healthy, pitted */
 } spurdyn_tolerance_report;
 
 /* The report as JSON text or as the plain-text summary (caller frees). */

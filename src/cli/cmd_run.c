@@ -8,7 +8,6 @@
 #include "commands.h"
 #include "common.h"
 #include "journal.h"
-#include "spurdyn/optim.h"
 #include "spurdyn/output.h"
 #include "spurdyn/sweep.h"
 
@@ -51,12 +50,7 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
     spurdyn_status st = spurdyn_plan_create(study, &plan, &diag);
     if (st)
         return cli_fail(opt, study, st, &diag);
-    spurdyn_points_report rep = {.study_name = cfg.base.name,
-                                 .plan = plan,
-                                 .table = table,
-                                 .steps_per_mesh = cfg.base.sim.steps_per_mesh,
-                                 .pitted = cfg.optim.pitted,
-                                 .objective_unit = spurdyn_objective_unit(cfg.optim.objective)};
+    spurdyn_points_report rep = {.cfg = &cfg, .plan = plan, .table = table};
     if ((st = spurdyn_metric_list(study, "sweep.plot_metrics", cfg.sweep.plot_metrics, rep.metrics,
                                   SPURDYN_REPORT_MAX_METRICS, &rep.nmetrics, &diag))) {
         spurdyn_plan_destroy(plan);

@@ -122,13 +122,7 @@ static int run_tolerance(const cli_options *opt, spurdyn_study *study)
                       .ctx = &tc,
                       .threads = tcfg->threads};
     bool root;
-    spurdyn_tolerance_report rep = {.study_name = d.cfg.base.name,
-                                    .cfg = tcfg,
-                                    .variation = d.cfg.base.errors.variation,
-                                    .seed = d.cfg.base.errors.seed,
-                                    .module_mm = d.cfg.base.gear.module * 1e3,
-                                    .ref_diameter_mm = 2e3 * d.m.geometry.ref_radius[0],
-                                    .conditions = conds};
+    spurdyn_tolerance_report rep = {.base = &d.cfg.base, .cfg = tcfg, .geometry = &d.m.geometry};
     rc = cli_points_run(opt, study, opt->out_dir, &pts, &root);
     if (!rc && root)
         rc = tol_stats(&pts, tcfg, conds, rep.stats);

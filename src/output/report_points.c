@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "report.h"
+#include "spurdyn/optim.h"
 #include "spurdyn/output.h"
 #include "spurdyn/version.h"
 
@@ -51,7 +52,7 @@ static char *sweep_markdown(const spurdyn_points_report *r)
     fprintf(f,
             "# spurdyn sweep: %s\n\n%ld points (%s). RMS and harmonics of the pinion bearing "
             "acceleration, PPDTE, dynamic factor, contact loss.\n\n|",
-            r->study_name, r->npoints,
+            r->cfg->base.name, r->npoints,
             spurdyn_plan_is_factorial(p) ? "full factorial" : "Latin hypercube");
     for (int a = 0; a < spurdyn_plan_axes(p); a++)
         fprintf(f, " %s |", spurdyn_plan_axis_key(p, a));
@@ -82,8 +83,8 @@ static int psd_segment(const spurdyn_points_report *r)
 static double tail_x(const spurdyn_points_report *r, const double *v, bool spectra, size_t k)
 {
     if (spectra)
-        return (double)k * (r->steps_per_mesh * v[SPURDYN_M_FM]) / psd_segment(r);
-    return ((double)k - (double)(r->layout->ntrace / 2)) / r->steps_per_mesh;
+        return (double)k * (r->cfg->base.sim.steps_per_mesh * v[SPURDYN_M_FM]) / psd_segment(r);
+    return ((double)k - (double)(r->layout->ntrace / 2)) / r->cfg->base.sim.steps_per_mesh;
 }
 
 /* Long-format table of the spectra or traces: point, abscissa, value. */
@@ -325,14 +326,14 @@ static char *table_markdown(const spurdyn_points_report *r)
             "# spurdyn design table: %s\n\nThe optimal relief at each point (objective in %s; "
             "\"classic\" is the long linear tip relief equal to the single-pair deflection at "
             "the point's torque on the gear as given; baseline: that gear, no relief).\n\n|",
-            r->study_name, r->objective_unit);
+            r->cfg->base.name, spurdyn_objective_unit(r->cfg->optim.objective));
     for (int a = 0; a < na; a++)
         fprintf(f, " %s |", spurdyn_plan_axis_key(p, a));
     fputs(" best relief | x1 | amount [um] | length [mm] | objective | baseline | classic |", f);
-    if (r->pitted)
+    if (r->cfg->optim.pitted)
         fputs(" best pitted: amount [um] | length [mm] | objective pitted | baseline pitted |", f);
     fputs("\n|", f);
-    for (int a = 0; a < na + 7 + (r->pitted ? 4 : 0); a++)
+    for (int a = 0; a < na + 7 + (r->cfg->optim.pitted ? 4 : 0); a++)
         fputs(" ---: |", f);
     fputc('\n', f);
     for (long i = 0; i < r->npoints; i++) {
@@ -350,7 +351,7 @@ static char *table_markdown(const spurdyn_points_report *r)
                 type_name(h[SPURDYN_TF_TYPE]), shape_name(h[SPURDYN_TF_SHAPE]), h[SPURDYN_TF_X1],
                 h[SPURDYN_TF_AMOUNT_UM], h[SPURDYN_TF_LENGTH_MM], h[SPURDYN_TF_OBJECTIVE],
                 b[SPURDYN_TF_OBJECTIVE], c[SPURDYN_TF_OBJECTIVE]);
-        if (r->pitted)
+        if (r->cfg->optim.pitted)
             fprintf(f, " %.2f | %.3f | %.4g | %.4g |", pp[SPURDYN_TF_AMOUNT_UM],
                     pp[SPURDYN_TF_LENGTH_MM], pp[SPURDYN_TF_OBJECTIVE_PITTED],
                     b[SPURDYN_TF_OBJECTIVE_PITTED]);
@@ -364,7 +365,7 @@ static void table_point_json(const spurdyn_points_report *r, const double *v, js
 {
     for (int w = 0; w < SPURDYN_TROW_COUNT; w++) {
         const double *q = v + w * SPURDYN_TF_COUNT;
-        if (w == SPURDYN_TROW_PITTED && !r->pitted)
+        if (w == SPURDYN_TROW_PITTED && !r->cfg->optim.pitted)
             continue;
         json_t *o = json_object(), *d = json_object();
         json_object_set_new(d, "gear.x1", report_json_number(q[SPURDYN_TF_X1]));
@@ -390,7 +391,7 @@ char *spurdyn_points_report_json(const spurdyn_points_report *r)
     json_t *j = json_object();
     json_object_set_new(j, "command", json_string(r->table ? "table" : "sweep"));
     json_object_set_new(j, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
-    json_object_set_new(j, "study", json_string(r->study_name));
+    json_object_set_new(j, "study", json_string(r->cfg->base.name));
     json_object_set_new(j, "design",
                         json_string(spurdyn_plan_is_factorial(p) ? "factorial" : "lhs"));
     json_t *axes = json_array();

@@ -8,12 +8,18 @@
 #include "spurdyn/output.h"
 #include "spurdyn/version.h"
 
+/* Healthy, and pitted too when the study asks. */
+static int conditions(const spurdyn_tolerance_report *r)
+{
+    return r->cfg->pitted ? 2 : 1;
+}
+
 /* The ISO 1328-1 class or grade of a tolerance level [um] on the pinion. */
 static int level_class(const spurdyn_tolerance_report *r, spurdyn_iso1328_edition edition,
                        double tolerance_um)
 {
-    return spurdyn_iso1328_class(edition, SPURDYN_TOOTH_ERROR_QUANTITY, tolerance_um, r->module_mm,
-                                 r->ref_diameter_mm);
+    return spurdyn_iso1328_class(edition, SPURDYN_TOOTH_ERROR_QUANTITY, tolerance_um,
+                                 r->base->gear.module * 1e3, 2e3 * r->geometry->ref_radius[0]);
 }
 
 /* The quantile of the RMS at each level, and the largest tolerance whose
@@ -51,10 +57,10 @@ char *spurdyn_tolerance_report_json(const spurdyn_tolerance_report *r)
     json_t *o = json_object();
     json_object_set_new(o, "command", json_string("tolerance"));
     json_object_set_new(o, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
-    json_object_set_new(o, "study", json_string(r->study_name));
-    json_object_set_new(o, "variation", json_real(r->variation));
+    json_object_set_new(o, "study", json_string(r->base->name));
+    json_object_set_new(o, "variation", json_real(r->base->errors.variation));
     json_object_set_new(o, "quantile", json_real(c->quantile));
-    json_object_set_new(o, "seed", json_integer((json_int_t)r->seed));
+    json_object_set_new(o, "seed", json_integer((json_int_t)r->base->errors.seed));
     json_object_set_new(o, "iso1328", json_string(spurdyn_tooth_error_mapping));
     json_t *arr = json_array();
     for (int i = 0; i < c->nlevels; i++) {
@@ -65,14 +71,14 @@ char *spurdyn_tolerance_report_json(const spurdyn_tolerance_report *r)
         json_object_set_new(e, "accuracy_grade_iso1328_1995",
                             json_integer(level_class(r, SPURDYN_ISO1328_1995, c->levels_um[i])));
         json_object_set_new(e, "healthy", stats_json(&r->stats[0][i]));
-        if (r->conditions > 1)
+        if (conditions(r) > 1)
             json_object_set_new(e, "pitted", stats_json(&r->stats[1][i]));
         json_array_append_new(arr, e);
     }
     json_object_set_new(o, "levels", arr);
     if (isfinite(c->target_rms)) {
         json_t *lim = json_object();
-        for (int k = 0; k < r->conditions; k++) {
+        for (int k = 0; k < conditions(r); k++) {
             const double L = largest_tolerance(r, k);
             json_t *e = json_object();
             json_object_set_new(e, "tolerance_um", report_json_number(L));
@@ -98,8 +104,8 @@ char *spurdyn_tolerance_report_text(const spurdyn_tolerance_report *r)
     if (!f)
         return NULL;
     fprintf(f, "spurdyn tolerance: %s, %d draws per level, variation d = %g, quantile %g\n\n",
-            r->study_name, c->draws, r->variation, c->quantile);
-    for (int k = 0; k < r->conditions; k++) {
+            r->base->name, c->draws, r->base->errors.variation, c->quantile);
+    for (int k = 0; k < conditions(r); k++) {
         fprintf(f,
                 "  %s: RMS pinion bearing acceleration [m/s^2]; ISO 1328-1:2013 tolerance "
                 "class of f_pt\n",
@@ -114,7 +120,7 @@ char *spurdyn_tolerance_report_text(const spurdyn_tolerance_report *r)
         }
         fprintf(f, "\n");
     }
-    for (int k = 0; isfinite(target) && k < r->conditions; k++) {
+    for (int k = 0; isfinite(target) && k < conditions(r); k++) {
         const char *cond = k ? "pitted" : "healthy";
         const double L = largest_tolerance(r, k);
         if (isfinite(L) && r->stats[k][nlev - 1].quantile[SPURDYN_MC_RMS] <= target)
@@ -140,7 +146,7 @@ spurdyn_status spurdyn_output_tolerance_report(spurdyn_output *o, const spurdyn_
     const spurdyn_tolerance_config *c = r->cfg;
     const double *levels = c->levels_um;
     const int nlev = c->nlevels;
-    const bool pitted = r->conditions > 1;
+    const bool pitted = conditions(r) > 1;
     double rows[SPURDYN_TOLERANCE_MAX_LEVELS * NCOL];
     double mean[2][SPURDYN_TOLERANCE_MAX_LEVELS], q[2][SPURDYN_TOLERANCE_MAX_LEVELS];
     for (int i = 0; i < nlev; i++) {
