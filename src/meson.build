@@ -33,10 +33,12 @@ spurdyn_sources = files(
   'optim/form_b.c',
   'optim/runner.c',
   'optim/schedule.c',
+  'optim/outcome.c',
   'tolerance/tolerance.c',
   'sweep/plan.c',
   'sweep/runner.c',
   'sweep/point.c',
+  'sweep/spectrum.c',
 )
 
 spurdyn_lib_deps = [m_dep, gsl_dep, inih_dep, fftw_dep, nlopt_dep, ipopt_dep, openmp_dep]
@@ -70,8 +72,10 @@ spurdyn_dep = declare_dependency(link_with : spurdyn_lib,
 # The output module is the only library code that touches files.
 spurdyn_output_lib = static_library('spurdyn_output',
   files('output/output.c', 'output/report_mesh.c', 'output/report_modes.c',
+    'output/report_optimise.c',
     'output/report_points.c',
     'output/report_simulate.c',
+    'output/report_spectrum.c',
     'output/report_tolerance.c'),
   include_directories : [inc, version_inc],
   dependencies : [spurdyn_dep, jansson_dep, plplot_dep])

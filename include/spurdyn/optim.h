@@ -200,6 +200,56 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
 long spurdyn_optimizer_history(const spurdyn_optimizer *o, const double **objective,
                                const double **best);
 
+/* ---- the optimisation as the optimise command reports it ------------------ */
+
+/* The rows of an optimisation: two references on the gear as given, then
+ * the search of each condition. */
+typedef enum spurdyn_optim_row_kind {
+    SPURDYN_ROW_BASELINE, /* no relief */
+    SPURDYN_ROW_CLASSIC,  /* long linear tip relief = single-pair deflection at design load */
+    SPURDYN_ROW_HEALTHY,  /* the best design, healthy */
+    SPURDYN_ROW_PITTED,   /* the best design with the study's pit */
+    SPURDYN_ROW_ROBUST,   /* the design minimising the worse of the two */
+    SPURDYN_NROWS
+} spurdyn_optim_row_kind;
+
+/* "baseline", "classic", "healthy", "pitted", "robust". */
+const char *spurdyn_optim_row_name(spurdyn_optim_row_kind row);
+/* "rms_bearing_accel", "weighted_mesh_harmonics", "ppdte_um", "dynamic_factor". */
+const char *spurdyn_objective_name(spurdyn_objective_kind o);
+
+typedef struct spurdyn_optim_row {
+    bool present;   /* the row is reported (the pitted and robust rows: with pitting) */
+    bool evaluated; /* it has a design evaluated in both conditions (a search that found
+                       no feasible design, or never started, has not) */
+    spurdyn_design design;
+    spurdyn_eval healthy, pitted;
+    long evaluations, unconverged, failed; /* of its search (0 for the references) */
+    char status[96];
+    char reasons[SPURDYN_MESSAGE_MAX]; /* why its search's evaluations failed ("" if none) */
+} spurdyn_optim_row;
+
+/* A row's objective in one condition, or NaN where it has none (not
+ * evaluated, infeasible, failed). */
+double spurdyn_optim_row_objective(const spurdyn_optim_row *r, bool pitted);
+
+typedef struct spurdyn_optim_outcome {
+    spurdyn_optim_row rows[SPURDYN_NROWS];
+    int conditions;     /* searches run: 1 (healthy) or 3 (healthy, pitted, robust) */
+    bool none_feasible; /* a search found no feasible design (and was not stopped) */
+    bool interrupted;   /* the searches were stopped and report their best so far */
+    long history;       /* evaluations in the convergence history */
+    const double *history_objective, *history_best; /* owned by the optimizer */
+} spurdyn_optim_outcome;
+
+/* Evaluates the references and runs the searches (healthy; with p->pitted
+ * also pitted and robust), every row's design evaluated in both
+ * conditions. A search row reports the best design any search found for
+ * its condition (its status then says so). SPURDYN_OK, or the failure of
+ * the run (SPURDYN_ERR_NOMEM): a search without a feasible design is a row
+ * without numbers, not a failure. */
+spurdyn_status spurdyn_optimizer_optimise(spurdyn_optimizer *o, spurdyn_optim_outcome *out);
+
 #ifdef __cplusplus
 }
 #endif

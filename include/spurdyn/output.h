@@ -10,6 +10,7 @@
 #include <stddef.h>
 
 #include "spurdyn/case.h"
+#include "spurdyn/optim.h"
 #include "spurdyn/simulate.h"
 #include "spurdyn/status.h"
 #include "spurdyn/sweep.h"
@@ -169,6 +170,37 @@ char *spurdyn_tolerance_report_text(const spurdyn_tolerance_report *r);
  * figure of the RMS against the tolerance. */
 spurdyn_status spurdyn_output_tolerance_report(spurdyn_output *o,
                                                const spurdyn_tolerance_report *r);
+
+/* ---- spectra --------------------------------------------------------------- */
+
+/* spurdyn spectrum's JSON: sampling, Welch settings, mesh harmonics (from
+ * the samples and by quadrature), sidebands, indicators, steady state of
+ * case c's analysis a (caller frees; NULL when out of memory). */
+char *spurdyn_spectrum_report_json(const spurdyn_case *c, const spurdyn_spectrum_analysis *a);
+
+/* Writes psd.csv, the PSD figure and spectrum.json. */
+spurdyn_status spurdyn_output_spectrum_report(spurdyn_output *o, const spurdyn_case *c,
+                                              const spurdyn_spectrum_analysis *a);
+
+/* ---- reports of optimisations ------------------------------------------ */
+
+/* The rows of an optimisation of case base with parameters params. */
+typedef struct spurdyn_optimise_report {
+    const spurdyn_case *base; /* its name */
+    const spurdyn_optim_params *params;
+    const spurdyn_optim_outcome *outcome;
+} spurdyn_optimise_report;
+
+/* spurdyn optimise's JSON: objective, form, each row (its design as study
+ * keys, objectives healthy and pitted, counts, status), outcome (caller
+ * frees; NULL when out of memory). */
+char *spurdyn_optimise_report_json(const spurdyn_optimise_report *r);
+/* The plain-text summary: a line per design (caller frees). */
+char *spurdyn_optimise_report_text(const spurdyn_optimise_report *r);
+
+/* Writes results.md, designs.csv, history.csv, the convergence figure (when
+ * there is a history) and optimise.json. */
+spurdyn_status spurdyn_output_optimise_report(spurdyn_output *o, const spurdyn_optimise_report *r);
 
 #ifdef __cplusplus
 }

@@ -17,6 +17,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "spurdyn/case.h"
+#include "spurdyn/signal.h"
 #include "spurdyn/status.h"
 #include "spurdyn/study.h"
 
@@ -227,6 +229,46 @@ enum {
  * when *stop becomes non-zero. why (may be NULL) says why it failed. */
 spurdyn_status spurdyn_point_optimise(const spurdyn_study_config *c, double *record,
                                       const volatile sig_atomic_t *stop, spurdyn_diagnostic *why);
+
+/* ---- the spectrum of one point ------------------------------------------- */
+
+/* The signal analysis of the pinion bearing acceleration at steady state,
+ * over c->signal_revolutions revolutions sampled steps_per_mesh times per
+ * mesh period. */
+typedef struct spurdyn_spectrum_analysis {
+    spurdyn_sim_result result;    /* the steady state: continuous-time measures */
+    spurdyn_sim_record record;    /* the window (its closing sample beyond `samples`) */
+    size_t samples;               /* whole revolutions: revolutions x per_revolution */
+    size_t per_revolution;        /* z1 x steps_per_mesh */
+    int revolutions;              /* = samples / per_revolution */
+    double sample_rate_hz;        /* steps_per_mesh f_m */
+    double rotation_frequency_hz; /* of the pinion: f_m / z1 */
+    /* Welch PSD (Hann, 50 % overlap, one-sided) [(m/s^2)^2/Hz] at bins
+     * frequency_hz[i] = i sample_rate / segment, i < bins */
+    size_t segment, bins;
+    int segments;
+    double *psd, *frequency_hz;
+    /* coherent amplitudes [m/s^2] from exact bins of the first revolution:
+     * mesh harmonic k (1..nharmonics) and its sidebands k f_m + j f_r,
+     * j = -sidebands .. sidebands, at sideband_amplitude[(k - 1) (2
+     * sidebands + 1) + j + sidebands] (j = 0: the harmonic itself) */
+    int nharmonics, sidebands;
+    double harmonics[SPURDYN_MAX_HARMONICS];
+    double *sideband_amplitude;
+    spurdyn_indicators indicators; /* of the record's whole revolutions */
+    double fm4; /* of the difference signal: the TSA less mesh harmonics, their first
+                   sidebands and shaft order 1 */
+    double na4; /* of the residual: the TSA less mesh harmonics and shaft order 1 */
+} spurdyn_spectrum_analysis;
+
+/* Simulates the study's case, built as cm, to steady state and analyses
+ * its window. A run that does not settle is analysed too (result.converged
+ * false); a failed simulation returns its status (why says why; the run
+ * stops early, SPURDYN_ERR_INTERRUPTED, when c->base.sim.stop is raised).
+ * Free with spurdyn_spectrum_analysis_free whatever it returned. */
+spurdyn_status spurdyn_spectrum_analyse(const spurdyn_study_config *c, const spurdyn_case_model *cm,
+                                        spurdyn_spectrum_analysis *a, spurdyn_diagnostic *why);
+void spurdyn_spectrum_analysis_free(spurdyn_spectrum_analysis *a);
 
 #ifdef __cplusplus
 }

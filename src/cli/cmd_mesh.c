@@ -212,13 +212,7 @@ static int run_mesh(const cli_options *opt, spurdyn_study *study)
         rc = cli_write_outputs(opt, study, stage_outputs, &r);
     if (!rc) {
         if (opt->json) {
-            char *text = spurdyn_mesh_report_json(&r.d.cfg.base, &r.d.m, &r.s);
-            if (text) {
-                puts(text);
-                free(text);
-            } else {
-                rc = EXIT_RUNTIME;
-            }
+            rc = cli_print_text(spurdyn_mesh_report_json(&r.d.cfg.base, &r.d.m, &r.s));
         } else {
             print_text(&r);
             if (opt->out_dir)

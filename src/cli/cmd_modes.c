@@ -22,11 +22,9 @@ static int run_modes(const cli_options *opt, spurdyn_study *study)
         cli_design_free(&d);
         return EXIT_RUNTIME;
     }
+    rc = EXIT_OK;
     if (opt->json) {
-        char *text = spurdyn_modes_report_json(&d.cfg.base, d.m.model, &md);
-        if (text)
-            puts(text);
-        free(text);
+        rc = cli_print_text(spurdyn_modes_report_json(&d.cfg.base, d.m.model, &md));
     } else {
         printf("spurdyn modes: %s, linearised at the mean mesh stiffness %.4e N/m\n"
                "(rigid-body rotation removed; shapes mass-normalised)\n\n",
@@ -39,7 +37,7 @@ static int run_modes(const cli_options *opt, spurdyn_study *study)
         printf("\n(critical speed: where the mesh frequency z1 n / 60 meets the mode)\n");
     }
     cli_design_free(&d);
-    return EXIT_OK;
+    return rc;
 }
 
 const cli_command cli_command_modes = {

@@ -170,12 +170,7 @@ static int run_simulate(const cli_options *opt, spurdyn_study *study)
             cli_write_outputs(opt, study, stage_outputs, &(sim_out){.d = &d, .rec = &rec, .r = &r});
     if (!rc) {
         if (opt->json) {
-            char *text = spurdyn_simulate_report_json(&d.cfg.base, &r);
-            if (text)
-                puts(text);
-            else
-                rc = EXIT_RUNTIME;
-            free(text);
+            rc = cli_print_text(spurdyn_simulate_report_json(&d.cfg.base, &r));
         } else {
             print_text(&d, &r);
             if (opt->out_dir)

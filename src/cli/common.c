@@ -370,6 +370,11 @@ int cli_print_json(json_t *j)
     char *text =
         j ? json_dumps(j, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(17)) : NULL;
     json_decref(j);
+    return cli_print_text(text);
+}
+
+int cli_print_text(char *text)
+{
     if (!text)
         return EXIT_RUNTIME;
     puts(text);

@@ -95,6 +95,10 @@ int cli_stopped(const cli_options *opt);
 int cli_fail(const cli_options *opt, const spurdyn_study *study, spurdyn_status st,
              const spurdyn_diagnostic *diag);
 
+/* Prints a report's text on stdout and frees it; EXIT_RUNTIME for none
+ * (NULL: out of memory). */
+int cli_print_text(char *text);
+
 /* Prints a JSON object on stdout (and frees it); EXIT_RUNTIME if it cannot. */
 struct json_t;
 int cli_print_json(struct json_t *j);

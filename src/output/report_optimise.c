@@ -1,0 +1,279 @@
+/* The reports of an optimisation: JSON, results.md, designs.csv,
+ * history.csv and the convergence figure. */
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "report.h"
+#include "spurdyn/output.h"
+#include "spurdyn/study.h"
+#include "spurdyn/version.h"
+
+static const char *type_name(const spurdyn_design *d)
+{
+    static const char *const n[] = {"none", "tip", "root", "tip+root"};
+    return d->x[SPURDYN_VAR_AMOUNT] > 0 && d->type >= 0 && d->type <= 3 ? n[d->type] : "none";
+}
+
+static const char *shape_name(const spurdyn_design *d)
+{
+    return d->shape == SPURDYN_RELIEF_PARABOLIC ? "parabolic" : "linear";
+}
+
+/* The design as study keys: setting them (with the solver keys the
+ * evaluations used) on the study and simulating gives the objective. */
+static json_t *design_json(const spurdyn_design *d, const spurdyn_optim_params *p)
+{
+    json_t *o = json_object();
+    for (int v = 0; v < SPURDYN_NVARS; v++) {
+        const spurdyn_key_info *k =
+            spurdyn_study_key(spurdyn_study_key_of_field(spurdyn_var_name((spurdyn_var)v)));
+        char key[96];
+        snprintf(key, sizeof key, "%s.%s", k->section, k->name);
+        json_object_set_new(o, key, json_real(spurdyn_study_from_si(k, d->x[v])));
+    }
+    json_object_set_new(o, "relief.type", json_string(type_name(d)));
+    json_object_set_new(o, "relief.shape", json_string(shape_name(d)));
+    json_object_set_new(o, "solver.steady_tol", json_real(p->steady_tol));
+    json_object_set_new(o, "solver.max_mesh_periods", json_integer(p->max_mesh_periods));
+    return o;
+}
+
+static json_t *row_json(const spurdyn_optim_row *r, const spurdyn_optim_params *p)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "design", r->evaluated ? design_json(&r->design, p) : json_null());
+    /* null where a design is infeasible, failed, or was never found */
+    json_object_set_new(o, "objective", report_json_number(spurdyn_optim_row_objective(r, false)));
+    json_object_set_new(o, "objective_pitted",
+                        report_json_number(spurdyn_optim_row_objective(r, true)));
+    if (r->evaluated && (!r->healthy.feasible || !isfinite(r->healthy.objective)))
+        json_object_set_new(o, "reason", json_string(r->healthy.reason));
+    if (r->reasons[0])
+        json_object_set_new(o, "failures", json_string(r->reasons));
+    json_object_set_new(o, "evaluations", json_integer(r->evaluations));
+    json_object_set_new(o, "unconverged_evaluations", json_integer(r->unconverged));
+    json_object_set_new(o, "failed_evaluations", json_integer(r->failed));
+    json_object_set_new(o, "feasible", json_boolean(r->evaluated && r->healthy.feasible));
+    json_object_set_new(o, "converged",
+                        json_boolean(r->evaluated && r->healthy.converged && r->pitted.converged));
+    json_object_set_new(o, "status", json_string(r->status));
+    return o;
+}
+
+char *spurdyn_optimise_report_json(const spurdyn_optimise_report *r)
+{
+    const spurdyn_optim_params *p = r->params;
+    const spurdyn_optim_outcome *R = r->outcome;
+    json_t *j = json_object();
+    json_object_set_new(j, "command", json_string("optimise"));
+    json_object_set_new(j, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
+    json_object_set_new(j, "study", json_string(r->base->name));
+    json_object_set_new(j, "objective_name", json_string(spurdyn_objective_name(p->objective)));
+    json_object_set_new(j, "objective_unit", json_string(spurdyn_objective_unit(p->objective)));
+    json_object_set_new(
+        j, "form", json_string(p->form == SPURDYN_FORM_MINIMISE ? "minimise" : "max_tolerance"));
+    for (int i = 0; i < SPURDYN_NROWS; i++)
+        if (R->rows[i].present)
+            json_object_set_new(j, spurdyn_optim_row_name((spurdyn_optim_row_kind)i),
+                                row_json(&R->rows[i], p));
+    json_object_set_new(j, "outcome",
+                        json_string(R->interrupted     ? "interrupted"
+                                    : R->none_feasible ? "no feasible design"
+                                                       : "optimised"));
+    json_object_set_new(j, "total_evaluations", json_integer(R->history));
+    if (R->interrupted)
+        json_object_set_new(j, "interrupted", json_true());
+    return report_json_text(j);
+}
+
+/* A table cell: the number (%.5g), or a dash where there is none. */
+static void cell(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, " %.5g |", v);
+    else
+        fputs(" - |", f);
+}
+
+static char *results_markdown(const spurdyn_optimise_report *rep)
+{
+    const spurdyn_optim_params *p = rep->params;
+    const spurdyn_optim_outcome *R = rep->outcome;
+    const char *unit = spurdyn_objective_unit(p->objective);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    fprintf(f,
+            "# spurdyn optimise: %s\n\nObjective: %s [%s]; %s. Each design evaluated "
+            "healthy and with the study's pit.\n\n"
+            "| design | x1 | x2 | relief | amount [um] | length [mm] | tolerance [um] | "
+            "healthy [%s] | pitted [%s] | evaluations |\n|---|---|---|---|---|---|---|---|---|"
+            "---|\n",
+            rep->base->name, spurdyn_objective_name(p->objective), unit,
+            p->form == SPURDYN_FORM_MINIMISE ? "minimised" : "largest tolerance under target", unit,
+            unit);
+    for (int i = 0; i < SPURDYN_NROWS; i++) {
+        const spurdyn_optim_row *r = &R->rows[i];
+        const char *name = spurdyn_optim_row_name((spurdyn_optim_row_kind)i);
+        if (!r->present)
+            continue;
+        if (!r->evaluated) {
+            fprintf(f, "| %s | %s | - | - | - | - | - | - | - | %ld |\n", name,
+                    R->interrupted ? "interrupted before a feasible design" : "no feasible design",
+                    r->evaluations);
+            continue;
+        }
+        const double *x = r->design.x;
+        fprintf(f, "| %s | %.4f | %.4f | %s %s | %.3f | %.3f | %.3f |", name, x[SPURDYN_VAR_X1],
+                x[SPURDYN_VAR_X2], type_name(&r->design), shape_name(&r->design),
+                x[SPURDYN_VAR_AMOUNT] * 1e6, x[SPURDYN_VAR_LENGTH] * 1e3,
+                x[SPURDYN_VAR_TOLERANCE] * 1e6);
+        cell(f, spurdyn_optim_row_objective(r, false));
+        cell(f, spurdyn_optim_row_objective(r, true));
+        fprintf(f, " %ld |\n", r->evaluations);
+    }
+    fputs("\nRows: 0 baseline (the gear as given, no relief), 1 classic rule (the gear "
+          "as given, long linear tip relief = single-pair deflection at design load), 2 "
+          "best healthy, 3 best pitted, 4 robust (minimises the worse of the two). A "
+          "dash: no feasible design (infeasible, failed or never evaluated).\n",
+          f);
+    for (int i = SPURDYN_ROW_HEALTHY; i < SPURDYN_NROWS; i++)
+        if (R->rows[i].present && R->rows[i].reasons[0])
+            fprintf(f, "\n%s search: %s.\n", spurdyn_optim_row_name((spurdyn_optim_row_kind)i),
+                    R->rows[i].reasons);
+    return report_close(f, &buf);
+}
+
+/* A summary cell: the number (%.5g), or a dash where there is none. */
+static const char *summary_cell(char *buf, size_t n, double v)
+{
+    if (isfinite(v))
+        snprintf(buf, n, "%.5g", v);
+    else
+        snprintf(buf, n, "-");
+    return buf;
+}
+
+char *spurdyn_optimise_report_text(const spurdyn_optimise_report *rep)
+{
+    const spurdyn_optim_params *p = rep->params;
+    const spurdyn_optim_outcome *R = rep->outcome;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    fprintf(f, "spurdyn optimise: %s, objective %s [%s]\n\n", rep->base->name,
+            spurdyn_objective_name(p->objective), spurdyn_objective_unit(p->objective));
+    fprintf(f, "  %-9s %8s %8s %-16s %10s %10s %10s %12s %12s\n", "design", "x1", "x2", "relief",
+            "amount um", "length mm", "tol. um", "healthy", "pitted");
+    for (int i = 0; i < SPURDYN_NROWS; i++) {
+        const spurdyn_optim_row *r = &R->rows[i];
+        const char *name = spurdyn_optim_row_name((spurdyn_optim_row_kind)i);
+        if (!r->present)
+            continue;
+        if (!r->evaluated) {
+            fprintf(f, "  %-9s %s\n", name,
+                    R->interrupted ? "interrupted before a feasible design" : "no feasible design");
+            continue;
+        }
+        const double *x = r->design.x;
+        char rel[32], oh[32], op[32];
+        snprintf(rel, sizeof rel, "%s %s", type_name(&r->design),
+                 r->design.shape == SPURDYN_RELIEF_PARABOLIC ? "parab." : "linear");
+        fprintf(f, "  %-9s %8.4f %8.4f %-16s %10.3f %10.3f %10.3f %12s %12s\n", name,
+                x[SPURDYN_VAR_X1], x[SPURDYN_VAR_X2], rel, x[SPURDYN_VAR_AMOUNT] * 1e6,
+                x[SPURDYN_VAR_LENGTH] * 1e3, x[SPURDYN_VAR_TOLERANCE] * 1e6,
+                summary_cell(oh, sizeof oh, spurdyn_optim_row_objective(r, false)),
+                summary_cell(op, sizeof op, spurdyn_optim_row_objective(r, true)));
+    }
+    fprintf(f, "\n  %ld evaluations in all", R->history);
+    return report_close(f, &buf);
+}
+
+/* designs.csv: one row per design reported (NaN cells: none). */
+static spurdyn_status designs_csv(spurdyn_output *o, const spurdyn_optim_outcome *R)
+{
+    static const char *ch[] = {"row",
+                               "x1",
+                               "x2",
+                               "relief_amount_um",
+                               "relief_length_mm",
+                               "tolerance_um",
+                               "objective_healthy",
+                               "objective_pitted"};
+    double csv[SPURDYN_NROWS * 8];
+    size_t n = 0;
+    const double nan = (double)NAN;
+    for (int i = 0; i < SPURDYN_NROWS; i++) {
+        const spurdyn_optim_row *r = &R->rows[i];
+        if (!r->present)
+            continue;
+        const double *x = r->design.x;
+        double *c = csv + 8 * n++;
+        c[0] = i;
+        c[1] = r->evaluated ? x[SPURDYN_VAR_X1] : nan;
+        c[2] = r->evaluated ? x[SPURDYN_VAR_X2] : nan;
+        c[3] = r->evaluated ? x[SPURDYN_VAR_AMOUNT] * 1e6 : nan;
+        c[4] = r->evaluated ? x[SPURDYN_VAR_LENGTH] * 1e3 : nan;
+        c[5] = r->evaluated ? x[SPURDYN_VAR_TOLERANCE] * 1e6 : nan;
+        c[6] = spurdyn_optim_row_objective(r, false);
+        c[7] = spurdyn_optim_row_objective(r, true);
+    }
+    return spurdyn_output_csv(o, "designs.csv", 8, ch, csv, n);
+}
+
+/* history.csv and the convergence figure. */
+static spurdyn_status history(spurdyn_output *o, const spurdyn_optimise_report *rep)
+{
+    const spurdyn_optim_outcome *R = rep->outcome;
+    const long nh = R->history;
+    const size_t n = (size_t)(nh > 0 ? nh : 1);
+    double *rows = malloc(sizeof(double) * n * 3), *ev = malloc(sizeof(double) * n);
+    spurdyn_status st = SPURDYN_ERR_NOMEM;
+    if (!rows || !ev)
+        goto done;
+    for (long i = 0; i < nh; i++) {
+        rows[3 * i] = ev[i] = (double)(i + 1);
+        rows[3 * i + 1] = R->history_objective[i];
+        rows[3 * i + 2] = R->history_best[i];
+    }
+    static const char *hh[] = {"evaluation", "objective", "best_so_far"};
+    spurdyn_figure f = {.name = "convergence", .npanels = 1};
+    f.panel[0] = (spurdyn_plot_panel){
+        .title = "optimisation history (healthy, pitted, robust searches in turn)",
+        .xlabel = "evaluation",
+        .ylabel = spurdyn_objective_name(rep->params->objective),
+        .nseries = 2,
+        .series = {{ev, R->history_objective, (size_t)nh, "objective", 1},
+                   {ev, R->history_best, (size_t)nh, "best so far", 0}}};
+    st = spurdyn_output_csv(o, "history.csv", 3, hh, rows, (size_t)nh);
+    if (!st && nh > 0)
+        st = spurdyn_output_figure(o, &f);
+done:
+    free(rows);
+    free(ev);
+    return st;
+}
+
+spurdyn_status spurdyn_output_optimise_report(spurdyn_output *o, const spurdyn_optimise_report *r)
+{
+    char *md = results_markdown(r);
+    spurdyn_status st = md ? spurdyn_output_text(o, "results.md", md) : SPURDYN_ERR_NOMEM;
+    free(md);
+    if (!st)
+        st = designs_csv(o, r->outcome);
+    if (!st)
+        st = history(o, r);
+    if (st)
+        return st;
+    char *text = spurdyn_optimise_report_json(r);
+    st = text ? spurdyn_output_text(o, "optimise.json", text) : SPURDYN_ERR_NOMEM;
+    free(text);
+    return st;
+}
