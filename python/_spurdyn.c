@@ -12,6 +12,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <numpy/arrayobject.h>
 #pragma GCC diagnostic pop
+#include <math.h>
 #include <omp.h>
 #include <pthread.h>
 #include <signal.h>
@@ -182,6 +183,7 @@ typedef struct py_progress {
     PyObject *fn; /* progress(done, total, elapsed_s), or NULL */
     volatile long done, total, reported;
     volatile double elapsed;
+    volatile sig_atomic_t *stop; /* the run's stop flag: the library's progress returns it */
 } py_progress;
 
 /* The optional progress argument: None or a callable. */
@@ -205,7 +207,7 @@ static int progress_store(void *ctx, const spurdyn_progress *pr)
     p->total = pr->total;
     p->elapsed = pr->elapsed_s;
     p->done = pr->done;
-    return 0;
+    return p->stop && *p->stop;
 }
 
 typedef struct worker {
@@ -240,28 +242,101 @@ static int progress_poll(worker *w)
     return 0;
 }
 
-static void *worker_main(void *arg)
+/* The threads runs go to. A thread is kept once started and takes the next
+ * run when idle: a run on a new thread each time was measured 10 % slower
+ * (its allocator arena and caches start cold for every run). Concurrent
+ * runs (from several Python threads) start more threads. */
+typedef struct runner {
+    pthread_mutex_t lock;
+    pthread_cond_t cv;
+    worker *job; /* the run to do, NULL while idle */
+    struct runner *next;
+} runner;
+
+static pthread_mutex_t idle_lock = PTHREAD_MUTEX_INITIALIZER;
+static runner *idle; /* threads waiting for a run */
+
+static void *runner_main(void *arg)
 {
-    worker *w = arg;
-    w->fn(w);
-    pthread_mutex_lock(&w->lock);
-    w->done = 1;
-    pthread_cond_signal(&w->done_cv);
-    pthread_mutex_unlock(&w->lock);
+    runner *r = arg;
+    pthread_mutex_lock(&r->lock);
+    for (;;) {
+        while (!r->job)
+            pthread_cond_wait(&r->cv, &r->lock);
+        worker *w = r->job;
+        pthread_mutex_unlock(&r->lock);
+        w->fn(w);
+        pthread_mutex_lock(&r->lock);
+        r->job = NULL;
+        pthread_mutex_lock(&idle_lock);
+        r->next = idle;
+        idle = r;
+        pthread_mutex_unlock(&idle_lock);
+        pthread_mutex_lock(&w->lock); /* the caller may free w once it sees done */
+        w->done = 1;
+        pthread_cond_signal(&w->done_cv);
+        pthread_mutex_unlock(&w->lock);
+    }
     return NULL;
 }
 
-/* Runs w->fn on a new thread with the interpreter lock released, checking
- * for signals every 20 ms; a signal's exception (KeyboardInterrupt) raises
- * w->stop, waits for the run to end and returns -1 with it set. */
+/* A forked child has none of the parent's threads: it starts its own. */
+static void runners_forget(void)
+{
+    pthread_mutex_init(&idle_lock, NULL);
+    idle = NULL;
+}
+
+/* Hands w to an idle thread, or to a new one; -1 when none can start. */
+static int dispatch(worker *w)
+{
+    pthread_mutex_lock(&idle_lock);
+    runner *r = idle;
+    if (r)
+        idle = r->next;
+    pthread_mutex_unlock(&idle_lock);
+    if (!r) {
+        pthread_t th;
+        pthread_attr_t attr;
+        r = calloc(1, sizeof *r);
+        if (!r || pthread_attr_init(&attr)) {
+            free(r);
+            return -1;
+        }
+        pthread_mutex_init(&r->lock, NULL);
+        pthread_cond_init(&r->cv, NULL);
+        pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
+        const int failed = pthread_create(&th, &attr, runner_main, r);
+        pthread_attr_destroy(&attr);
+        if (failed) {
+            pthread_mutex_destroy(&r->lock);
+            pthread_cond_destroy(&r->cv);
+            free(r);
+            return -1;
+        }
+    }
+    pthread_mutex_lock(&r->lock);
+    r->job = w;
+    pthread_cond_signal(&r->cv);
+    pthread_mutex_unlock(&r->lock);
+    return 0;
+}
+
+/* Runs w->fn on a thread of its own with the interpreter lock released,
+ * checking for signals every 20 ms; a signal's exception
+ * (KeyboardInterrupt) raises w->stop, waits for the run to end and returns
+ * -1 with it set. */
 static int run_released(worker *w)
 {
-    pthread_t th;
     w->done = 0;
     w->stop = 0;
+    if (w->progress)
+        w->progress->stop = &w->stop;
     pthread_mutex_init(&w->lock, NULL);
     pthread_cond_init(&w->done_cv, NULL);
-    if (pthread_create(&th, NULL, worker_main, w)) {
+    if (dispatch(w)) {
+        pthread_mutex_destroy(&w->lock);
+        pthread_cond_destroy(&w->done_cv);
         PyErr_SetString(PyExc_RuntimeError, "cannot start a thread for the run");
         return -1;
     }
@@ -291,7 +366,6 @@ static int run_released(worker *w)
             w->stop = 1;
         }
     }
-    pthread_join(th, NULL);
     pthread_mutex_destroy(&w->lock);
     pthread_cond_destroy(&w->done_cv);
     return interrupted ? -1 : 0;
@@ -378,6 +452,7 @@ static PyObject *record_dict(spurdyn_sim_record *rec)
     Py_DECREF(cap);
     return d;
 }
+#pragma GCC diagnostic pop
 
 /* The run's outcome: (summary JSON text, record dict or None), or NULL with
  * the error (a failed run raises RuntimeError with the reason). */
@@ -611,6 +686,35 @@ static PyObject *py_tolerance(PyObject *mod, PyObject *args)
     return out;
 }
 
+static void owned_free(PyObject *capsule)
+{
+    free(PyCapsule_GetPointer(capsule, "spurdyn.array"));
+}
+
+/* A float64 NumPy array of the given shape over data (malloc'd), which it
+ * then owns: no copy. On failure data is freed. */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+static PyObject *owned_array(double *data, int nd, const npy_intp *dims)
+{
+    PyObject *cap = data ? PyCapsule_New(data, "spurdyn.array", owned_free) : NULL;
+    if (!cap) {
+        free(data);
+        return data ? NULL : PyErr_NoMemory();
+    }
+    PyObject *a = PyArray_SimpleNewFromData(nd, (npy_intp *)dims, NPY_DOUBLE, data);
+    if (!a) {
+        Py_DECREF(cap);
+        return NULL;
+    }
+    if (PyArray_SetBaseObject((PyArrayObject *)a, cap) < 0) { /* takes cap even when failing */
+        Py_DECREF(a);
+        return NULL;
+    }
+    return a;
+}
+#pragma GCC diagnostic pop
+
 /* ---- sweeps and design tables ---------------------------------------------- */
 
 typedef struct sweep_job {
@@ -649,6 +753,77 @@ static void sweep_run(worker *w)
                                              j->cfg.sweep.threads, &w->stop);
 }
 
+/* A 2-D view (rows x n, rows record_len apart) into the block cap owns. */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpedantic"
+static PyObject *rows_view(PyObject *cap, double *first, npy_intp rows, npy_intp n,
+                           size_t record_len)
+{
+    npy_intp dims[2] = {rows, n},
+             strides[2] = {(npy_intp)(sizeof(double) * record_len), (npy_intp)sizeof(double)};
+    PyObject *a = PyArray_New(&PyArray_Type, 2, dims, NPY_DOUBLE, strides, first, 0,
+                              NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE, NULL);
+    if (!a)
+        return NULL;
+    Py_INCREF(cap);
+    if (PyArray_SetBaseObject((PyArrayObject *)a, cap) < 0) {
+        Py_DECREF(a);
+        return NULL;
+    }
+    return a;
+}
+
+/* A sweep's spectra and traces as arrays over its points (views into its
+ * records, which they own from now on), or None when it has neither. */
+static PyObject *sweep_arrays(sweep_job *j)
+{
+    const spurdyn_point_layout *l = &j->eval.layout;
+    if (j->eval.table || (!l->spectra && !l->traces))
+        Py_RETURN_NONE;
+    double *records = j->records;
+    PyObject *cap = PyCapsule_New(records, "spurdyn.array", owned_free);
+    if (!cap)
+        return NULL;
+    j->records = NULL; /* the capsule owns them */
+    const npy_intp np = j->npoints, nf = (npy_intp)l->nfreq, nt = (npy_intp)l->ntrace;
+    const int spm = j->cfg.base.sim.steps_per_mesh;
+    PyObject *d = PyDict_New();
+    if (d && l->spectra) {
+        const npy_intp dims[2] = {np, nf};
+        PyObject *psd = rows_view(cap, records + SPURDYN_M_COUNT, np, nf, j->record_len);
+        PyObject *f = PyArray_SimpleNew(2, (npy_intp *)dims, NPY_DOUBLE);
+        if (f) { /* bin k at k fs / segment, fs = steps_per_mesh f_m of the point */
+            double *fv = PyArray_DATA((PyArrayObject *)f);
+            const double seg = 2.0 * (double)(nf - 1);
+            for (npy_intp i = 0; i < np; i++)
+                for (npy_intp k = 0; k < nf; k++)
+                    fv[i * nf + k] =
+                        (double)k * (spm * records[(size_t)i * j->record_len + SPURDYN_M_FM]) / seg;
+        }
+        if (!psd || !f || PyDict_SetItemString(d, "psd_accel_pinion_m2_s4_per_hz", psd) < 0 ||
+            PyDict_SetItemString(d, "frequency_hz", f) < 0)
+            Py_CLEAR(d);
+        Py_XDECREF(psd);
+        Py_XDECREF(f);
+    }
+    if (d && l->traces) {
+        PyObject *acc = rows_view(cap, records + SPURDYN_M_COUNT + l->nfreq, np, nt, j->record_len);
+        PyObject *t = PyArray_SimpleNew(1, (npy_intp *)&nt, NPY_DOUBLE);
+        if (t) /* mesh periods from the largest |acceleration| of each point's record */
+            for (npy_intp k = 0; k < nt; k++)
+                ((double *)PyArray_DATA((PyArrayObject *)t))[k] =
+                    ((double)k - (double)(nt / 2)) / spm;
+        if (!acc || !t || PyDict_SetItemString(d, "accel_pinion_m_s2", acc) < 0 ||
+            PyDict_SetItemString(d, "time_mesh_periods", t) < 0)
+            Py_CLEAR(d);
+        Py_XDECREF(acc);
+        Py_XDECREF(t);
+    }
+    Py_DECREF(cap);
+    return d;
+}
+#pragma GCC diagnostic pop
+
 static PyObject *py_sweep(PyObject *mod, PyObject *args)
 {
     (void)mod;
@@ -683,6 +858,8 @@ static PyObject *py_sweep(PyObject *mod, PyObject *args)
     }
     for (long i = 0; i < j->npoints; i++)
         j->status[i] = SPURDYN_POINT_NOT_RUN;
+    for (size_t i = 0; i < j->record_len * (size_t)j->npoints; i++)
+        j->records[i] = (double)NAN; /* a point not run has no values */
     j->progress.total = j->npoints;
     worker w = {.fn = sweep_run, .ctx = j, .progress = &j->progress};
     if (run_released(&w))
@@ -706,12 +883,152 @@ static PyObject *py_sweep(PyObject *mod, PyObject *args)
                                  .table = table,
                                  .layout = &j->eval.layout};
     char *text = spurdyn_points_report_json(&rep);
-    out = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
+    PyObject *summary = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
     free(text);
+    PyObject *arrays = summary ? sweep_arrays(j) : NULL;
+    out = summary && arrays ? Py_BuildValue("(NN)", summary, arrays) : NULL;
+    if (!out) {
+        Py_XDECREF(summary);
+        Py_XDECREF(arrays);
+    }
 done:
     spurdyn_plan_destroy(j->plan);
     free(j->records);
     free(j->status);
+    free(j);
+    return out;
+}
+
+/* ---- spectrum ------------------------------------------------------------ */
+
+typedef struct spectrum_job {
+    spurdyn_study_config cfg;
+    spurdyn_case_model cm;
+    spurdyn_spectrum_analysis a;
+    spurdyn_diagnostic why;
+    spurdyn_status st;
+} spectrum_job;
+
+static void spectrum_run(worker *w)
+{
+    spectrum_job *j = w->ctx;
+    j->st = spurdyn_case_build(&j->cfg.base, NULL, NULL, &j->cm, &j->why);
+    j->cfg.base.sim.stop = &w->stop;
+    if (!j->st)
+        j->st = spurdyn_spectrum_analyse(&j->cfg, &j->cm, &j->a, &j->why);
+}
+
+static PyObject *py_spectrum(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *study;
+    if (!PyArg_ParseTuple(args, "O", &study))
+        return NULL;
+    spectrum_job *j = calloc(1, sizeof *j);
+    if (!j)
+        return PyErr_NoMemory();
+    PyObject *out = NULL;
+    if (!resolve(study, &j->cfg)) {
+        worker w = {.fn = spectrum_run, .ctx = j};
+        if (run_released(&w))
+            ;
+        else if (j->st == SPURDYN_ERR_NOMEM)
+            PyErr_NoMemory();
+        else if (j->st == SPURDYN_ERR_GEOMETRY || j->st == SPURDYN_ERR_RANGE)
+            raise_study_error(j->st, &j->why);
+        else if (j->st)
+            PyErr_Format(PyExc_RuntimeError, "the simulation failed: %s",
+                         j->why.message[0] ? j->why.message : spurdyn_status_message(j->st));
+        else {
+            spurdyn_spectrum_analysis *a = &j->a;
+            char *text = spurdyn_spectrum_report_json(&j->cfg.base, a);
+            PyObject *summary = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
+            free(text);
+            const npy_intp nb = (npy_intp)a->bins, ns[2] = {a->nharmonics, 2 * a->sidebands + 1};
+            PyObject *f = owned_array(a->frequency_hz, 1, &nb);
+            PyObject *psd = owned_array(a->psd, 1, &nb);
+            PyObject *sb = owned_array(a->sideband_amplitude, 2, ns);
+            a->frequency_hz = a->psd = a->sideband_amplitude = NULL; /* the arrays own them */
+            PyObject *rec = record_dict(&a->record);
+            if (summary && f && psd && sb && rec)
+                out = Py_BuildValue("(N{sNsNsNsN})", summary, "freq_hz", f,
+                                    "psd_accel_pinion_m2_s4_per_hz", psd, "sideband_amplitude_m_s2",
+                                    sb, "window", rec);
+            else {
+                Py_XDECREF(summary);
+                Py_XDECREF(f);
+                Py_XDECREF(psd);
+                Py_XDECREF(sb);
+                Py_XDECREF(rec);
+            }
+        }
+    }
+    spurdyn_spectrum_analysis_free(&j->a);
+    spurdyn_case_model_free(&j->cm);
+    free(j);
+    return out;
+}
+
+/* ---- optimise ------------------------------------------------------------- */
+
+typedef struct optimise_job {
+    spurdyn_study_config cfg;
+    spurdyn_optimizer *o;
+    spurdyn_optim_outcome outcome;
+    spurdyn_diagnostic why;
+    spurdyn_status st;
+    py_progress progress;
+} optimise_job;
+
+static void optimise_run(worker *w)
+{
+    optimise_job *j = w->ctx;
+    j->st = spurdyn_optimizer_create(&j->cfg.base, &j->cfg.optim, &j->o, &j->why);
+    if (j->st)
+        return;
+    spurdyn_optimizer_set_progress(j->o, progress_store, &j->progress);
+    j->st = spurdyn_optimizer_optimise(j->o, &j->outcome);
+}
+
+static PyObject *py_optimise(PyObject *mod, PyObject *args)
+{
+    (void)mod;
+    PyObject *study, *progress = Py_None;
+    if (!PyArg_ParseTuple(args, "O|O", &study, &progress))
+        return NULL;
+    optimise_job *j = calloc(1, sizeof *j);
+    if (!j)
+        return PyErr_NoMemory();
+    PyObject *out = NULL;
+    if (!progress_arg(progress, &j->progress) && !resolve(study, &j->cfg)) {
+        worker w = {.fn = optimise_run, .ctx = j, .progress = &j->progress};
+        if (run_released(&w))
+            ;
+        else if (j->st == SPURDYN_ERR_NOMEM)
+            PyErr_NoMemory();
+        else if (j->st)
+            raise_study_error(j->st, &j->why);
+        else if (w.stop) /* a progress callback asked to stop */
+            PyErr_SetString(PyExc_KeyboardInterrupt, "the optimisation was stopped");
+        else if (progress_poll(&w) >= 0) { /* the last progress */
+            const spurdyn_optimise_report rep = {
+                .base = &j->cfg.base, .params = &j->cfg.optim, .outcome = &j->outcome};
+            char *text = spurdyn_optimise_report_json(&rep);
+            PyObject *summary = text ? PyUnicode_FromString(text) : PyErr_NoMemory();
+            free(text);
+            const npy_intp n = j->outcome.history;
+            PyObject *obj = array_copy(j->outcome.history_objective, 1, &n);
+            PyObject *best = array_copy(j->outcome.history_best, 1, &n);
+            if (summary && obj && best)
+                out = Py_BuildValue("(N{sNsN})", summary, "objective", obj, "best_so_far", best);
+            else {
+                Py_XDECREF(summary);
+                Py_XDECREF(obj);
+                Py_XDECREF(best);
+            }
+        }
+    }
+    spurdyn_optimizer_destroy(j->o);
     free(j);
     return out;
 }
@@ -793,6 +1110,11 @@ static PyMethodDef module_methods[] = {
      "tolerance(study, progress=None): the tolerance study's JSON text"},
     {"sweep", py_sweep, METH_VARARGS,
      "sweep(study, table=False, progress=None): the sweep's or design table's JSON text"},
+    {"spectrum", py_spectrum, METH_VARARGS,
+     "spectrum(study): (summary JSON text, {freq_hz, psd_accel_pinion_m2_s4_per_hz, "
+     "sideband_amplitude_m_s2, window})"},
+    {"optimise", py_optimise, METH_VARARGS,
+     "optimise(study, progress=None): (summary JSON text, {objective, best_so_far})"},
     {"simulate_many", py_simulate_many, METH_VARARGS,
      "simulate_many(studies, lanes=0, threads=0): [(summary JSON text, None), ...]"},
     {NULL, NULL, 0, NULL},
@@ -806,6 +1128,8 @@ PyMODINIT_FUNC PyInit__spurdyn(void);
 PyMODINIT_FUNC PyInit__spurdyn(void)
 {
     import_array();
+    if (pthread_atfork(NULL, NULL, runners_forget))
+        return PyErr_NoMemory();
     if (PyType_Ready(&StudyType) < 0)
         return NULL;
     PyObject *m = PyModule_Create(&module_def);

@@ -19,8 +19,8 @@ import os
 
 import _spurdyn
 
-__all__ = ["Study", "StudyError", "Result", "mesh", "modes", "simulate", "simulate_many",
-           "sweep", "table", "tolerance"]
+__all__ = ["Study", "StudyError", "Result", "mesh", "modes", "optimise", "simulate",
+           "simulate_many", "spectrum", "sweep", "table", "tolerance"]
 
 StudyError = _spurdyn.StudyError
 
@@ -110,10 +110,28 @@ class Result:
         return json.loads(json.dumps(self._d))
 
     def to_dataframe(self):
-        """The record as a pandas DataFrame (pandas needed), with the
-        columns of timeseries.csv."""
+        """A pandas DataFrame (pandas needed) of what the result holds over a
+        common index: a simulation's record (the columns of timeseries.csv),
+        a spectrum's PSD (those of psd.csv), a sweep's or table's points
+        (one row per point: the axes' values, status and every metric, as
+        sweep.csv and table.csv), an optimisation's rows (one per design:
+        its study keys and objectives, as designs.csv)."""
         import pandas
 
+        command = self._d.get("command")
+        if command in ("sweep", "table"):
+            return pandas.DataFrame([_flat(p) for p in self._d["points"]])
+        if command == "optimise":
+            rows = {name: _flat(self._d[name])
+                    for name in ("baseline", "classic", "healthy", "pitted", "robust")
+                    if name in self._d}
+            return pandas.DataFrame.from_dict(rows, orient="index")
+        if command == "spectrum":
+            r = self.record
+            return pandas.DataFrame({
+                "freq_hz": r["freq_hz"],
+                "psd_accel_pinion_m2_s4_per_hz": r["psd_accel_pinion_m2_s4_per_hz"],
+            })
         if self.record is None:
             raise ValueError("no record: simulate(..., record=True)")
         r = self.record
@@ -129,6 +147,19 @@ class Result:
 
     def __repr__(self):
         return f"<spurdyn.Result {self._d.get('command')} of {self._d.get('study')!r}>"
+
+
+def _flat(d, prefix=""):
+    """A point's or a row's JSON object as one level of "a.b" names: the
+    axes' values and a design's study keys keep their own names, a table's
+    designs go under the row they belong to; lists are left out."""
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, prefix if k in ("values", "design") else f"{prefix}{k}."))
+        elif not isinstance(v, list):
+            out[f"{prefix}{k}"] = v
+    return out
 
 
 def _study(s):
@@ -184,16 +215,49 @@ def tolerance(study, progress=None):
     return Result(json.loads(_spurdyn.tolerance(_study(study), progress)))
 
 
+def spectrum(study):
+    """The spectrum of the pinion bearing acceleration at steady state
+    (`spurdyn spectrum`): a Result with the names of its JSON (mesh
+    harmonics, sidebands, indicators, Welch settings), and .record with
+    freq_hz (bins,) and psd_accel_pinion_m2_s4_per_hz (bins,) as psd.csv,
+    sideband_amplitude_m_s2 (harmonics, 2 sidebands + 1), order -s..+s,
+    column s the harmonic itself), and window, the recorded window as
+    simulate()'s record."""
+    summary, arrays = _spurdyn.spectrum(_study(study))
+    return Result(json.loads(summary), arrays)
+
+
+def optimise(study, progress=None):
+    """The best relief, shift and tolerance of the study's [optimise]
+    section, healthy and (optimise.pitted) with the pit, beside the baseline
+    and the classic rule (`spurdyn optimise`): a Result with the names of
+    its JSON (each row's design as study keys, objective, objective_pitted,
+    status; outcome), and .record with the convergence history, objective
+    and best_so_far (evaluations,), in the objective's unit. A search that
+    finds no feasible design is a row without numbers (outcome "no feasible
+    design"), not an exception. progress(done, total, elapsed_s) as for
+    tolerance(): done counts evaluations."""
+    summary, arrays = _spurdyn.optimise(_study(study), progress)
+    return Result(json.loads(summary), arrays)
+
+
 def sweep(study, progress=None):
     """The steady-state metrics at every point of the study's [sweep] plan
     (`spurdyn sweep`): a Result with the names of its JSON (axes, points
-    with their values, metrics and status). progress(done, total, elapsed_s)
-    as for tolerance()."""
-    return Result(json.loads(_spurdyn.sweep(_study(study), False, progress)))
+    with their values, metrics and status). With sweep.spectra, .record
+    holds psd_accel_pinion_m2_s4_per_hz and frequency_hz (points, bins);
+    with sweep.traces, accel_pinion_m_s2 (points, samples) over
+    time_mesh_periods (samples,), two mesh periods centred on each point's
+    largest |acceleration|; a point not run or failed is NaN. Without
+    either, .record is None. progress(done, total, elapsed_s) as for
+    tolerance()."""
+    summary, arrays = _spurdyn.sweep(_study(study), False, progress)
+    return Result(json.loads(summary), arrays)
 
 
 def table(study, progress=None):
     """The optimal relief at every point of the study's [sweep] plan, beside
     the baseline and the classic rule (`spurdyn table`): a Result with the
     names of its JSON. progress as for sweep()."""
-    return Result(json.loads(_spurdyn.sweep(_study(study), True, progress)))
+    summary, _ = _spurdyn.sweep(_study(study), True, progress)
+    return Result(json.loads(summary))

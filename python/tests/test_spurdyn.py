@@ -277,3 +277,125 @@ def test_table_equals_the_command():
                                    "optimise.global_evaluations=20", "--set",
                                    "optimise.local_evaluations=10")
     assert [p["status"] for p in t.points] == ["ok", "ok"]
+
+
+def test_spectrum_equals_the_command(tmp_path):
+    s = spurdyn.spectrum(spurdyn.Study())
+    assert s.to_dict() == cli_json("spectrum")
+    r = s.record
+    bins = s.welch["segment"] // 2 + 1
+    assert r["freq_hz"].shape == (bins,) and r["psd_accel_pinion_m2_s4_per_hz"].shape == (bins,)
+    # the harmonics and sidebands: one row per harmonic, orders -s..+s, the harmonic in the middle
+    amp = r["sideband_amplitude_m_s2"]
+    side = len(s.sidebands) // len(s.mesh_harmonics) // 2
+    assert amp.shape == (len(s.mesh_harmonics), 2 * side + 1)
+    assert amp[:, side].tolist() == s.mesh_harmonics
+    assert [e["amplitude"] for e in s.sidebands] == np.delete(amp, side, axis=1).ravel().tolist()
+    # the window the spectrum is of: signal.revolutions revolutions and the closing sample
+    z1, spm = 20, 256  # case A's pinion teeth, steps per mesh
+    assert r["window"]["accel_pinion_m_s2"].shape == (s.revolutions * z1 * spm + 1,)
+    # psd.csv's columns, every digit; and the DataFrame of them
+    subprocess.run([CLI, "spectrum", "--quiet", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    with open(tmp_path / "psd.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert [float(x["freq_hz"]) for x in rows] == r["freq_hz"].tolist()
+    col = "psd_accel_pinion_m2_s4_per_hz"
+    assert [float(x[col]) for x in rows] == r[col].tolist()
+    assert s.to_dataframe()[col].tolist() == r[col].tolist()
+
+
+OPTIMISE_SMALL = {"global_evaluations": 6, "local_evaluations": 4}
+
+
+def test_optimise_equals_the_command_with_its_history(tmp_path):
+    path = os.path.join(SOURCE, "studies", "optimise-case-a.ini")
+    seen = []
+    o = spurdyn.optimise(spurdyn.Study(path, optimise=OPTIMISE_SMALL),
+                         progress=lambda done, total, s: seen.append(done))
+    args = [path, "--set", "optimise.global_evaluations=6", "--set",
+            "optimise.local_evaluations=4"]
+    assert o.to_dict() == cli_json("optimise", *args)
+    assert o.outcome == "optimised"
+    subprocess.run([CLI, "optimise", *args, "--quiet", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    with open(tmp_path / "history.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == o.total_evaluations == len(o.record["objective"])
+    assert [float(x["best_so_far"]) for x in rows] == o.record["best_so_far"].tolist()
+    # progress counts the evaluations, up to all of them
+    assert seen and seen[-1] == o.total_evaluations
+    assert all(a <= b for a, b in zip(seen, seen[1:]))
+    # the DataFrame: a row per design with its study keys, as designs.csv
+    df = o.to_dataframe()
+    with open(tmp_path / "designs.csv", encoding="utf-8") as f:
+        designs = list(csv.DictReader(f))
+    assert list(df.index) == ["baseline", "classic", "healthy", "pitted", "robust"]
+    assert df["relief.amount_um"].tolist() == [float(d["relief_amount_um"]) for d in designs]
+    assert df["objective_pitted"].tolist() == [float(d["objective_pitted"]) for d in designs]
+
+
+def test_a_progress_callback_stops_the_optimiser():
+    path = os.path.join(SOURCE, "studies", "optimise-case-a.ini")
+    calls = []
+
+    def stop(done, total, elapsed_s):
+        calls.append(done)
+        return True
+
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        spurdyn.optimise(spurdyn.Study(path), progress=stop)
+    # stopped at its next evaluation (within ms); the whole search takes about 2 s
+    assert len(calls) == 1 and time.monotonic() - start < 1.0
+
+
+def test_sweep_spectra_and_traces_as_arrays(tmp_path):
+    path = os.path.join(SOURCE, "studies", "fig15-psd-relief-shift.ini")
+    keys = ["signal.revolutions=2", "sweep.values1=none,tip", "sweep.traces=true"]
+    study = spurdyn.Study(path)
+    for k in keys:
+        study.set(*k.split("="))
+    s = spurdyn.sweep(study)
+    args = [path, *sum((["--set", k] for k in keys), [])]
+    assert s.to_dict() == cli_json("sweep", *args)
+    subprocess.run([CLI, "sweep", *args, "--quiet", "--out", str(tmp_path)], check=True,
+                   capture_output=True)
+    r, n = s.record, s.points_total
+    # psd.csv and traces.csv are long tables: point, abscissa, value
+    for name, x, y, xcol, ycol in (
+            ("psd.csv", r["frequency_hz"], r["psd_accel_pinion_m2_s4_per_hz"], "frequency_hz",
+             "psd_accel_pinion_m2_s4_per_hz"),
+            ("traces.csv", np.broadcast_to(r["time_mesh_periods"], r["accel_pinion_m_s2"].shape),
+             r["accel_pinion_m_s2"], "time_mesh_periods", "accel_pinion_m_s2")):
+        with open(tmp_path / name, encoding="utf-8") as f:
+            rows = list(csv.DictReader(f))
+        assert y.shape[0] == n and x.shape == y.shape, name
+        assert [int(q["point"]) for q in rows] == np.repeat(np.arange(n), y.shape[1]).tolist()
+        assert [float(q[xcol]) for q in rows] == x.ravel().tolist(), name
+        assert [float(q[ycol]) for q in rows] == y.ravel().tolist(), name
+    # the traces: two mesh periods of steps_per_mesh samples and the centre
+    assert r["accel_pinion_m_s2"].shape[1] == 2 * int(study.get("solver.steps_per_mesh")) + 1
+    # the DataFrame: sweep.csv's axes and metrics
+    df = s.to_dataframe()
+    with open(tmp_path / "sweep.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert df["gear.x1"].tolist() == [float(q["gear_x1"]) for q in rows]
+    assert df["rms_bearing_accel"].tolist() == [float(q["rms_bearing_accel"]) for q in rows]
+    assert df["status"].tolist() == [q["status"] for q in rows]
+
+
+def test_dataframes_of_a_record_and_a_table(tmp_path):
+    r = spurdyn.simulate(spurdyn.Study(), record=True)
+    df = r.to_dataframe()
+    assert df["dte_um"].tolist() == (r.record["dte_m"] * 1e6).tolist()
+    assert len(df) == len(r.record["t_s"])
+    path = os.path.join(SOURCE, "studies", "table-case-a.ini")
+    t = spurdyn.table(spurdyn.Study(path, sweep={"values1": [50, 100], "values2": 1500},
+                                    optimise={"global_evaluations": 20,
+                                              "local_evaluations": 10}))
+    df = t.to_dataframe()
+    assert df["operation.torque_Nm"].tolist() == [50, 100]
+    assert df["healthy.objective"].tolist() == [p["healthy"]["objective"] for p in t.points]
+    assert df["classic.relief.amount_um"].tolist() == [
+        p["classic"]["design"]["relief.amount_um"] for p in t.points]
