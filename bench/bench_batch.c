@@ -8,7 +8,8 @@
  * every design's steady period is one mesh period).
  * Each line is the best of REPS runs in one process (ratios, not absolute
  * times, are the point on a shared machine); every batch result is
- * checked equal to the scalar one. Prints a table. */
+ * checked equal to the scalar one. Prints a table; with the argument
+ * "default", of the default settings only. */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -57,8 +58,9 @@ static double rate(const family *f, const spurdyn_sim_settings *s, int lanes, in
     return N / best;
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    const bool default_only = argc > 1 && strcmp(argv[1], "default") == 0;
     static family f;
     for (int i = 0; i < N; i++) {
         char amount[64];
@@ -79,7 +81,8 @@ int main(void)
     printf("%-40s %-8s %7s %7s %12s %9s %s\n", "settings", "kernel", "lanes", "threads",
            "designs/s", "vs scalar", "results");
     static spurdyn_sim_result ref[N], res[N];
-    for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+    const size_t nvariants = default_only ? 1 : sizeof variants / sizeof variants[0];
+    for (size_t v = 0; v < nvariants; v++) {
         spurdyn_sim_settings s = f.d[0].c.sim;
         s.one_period_window = variants[v].one_period;
         s.shooting = variants[v].shooting;

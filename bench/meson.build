@@ -34,6 +34,7 @@ if is_variable('spurdyn_py_ext')
   py_bench_env = environment()
   py_bench_env.set('PYTHONPATH', meson.project_build_root() / 'python' + ':' +
     meson.project_source_root() / 'python')
-  benchmark('python', debian_py, args : [files('bench_python.py'), bench_designs.full_path()],
-    env : py_bench_env, depends : [bench_designs, spurdyn_py_ext], timeout : 600)
+  benchmark('python', debian_py,
+    args : [files('bench_python.py'), bench_designs.full_path(), bench_batch.full_path()],
+    env : py_bench_env, depends : [bench_designs, bench_batch, spurdyn_py_ext], timeout : 600)
 endif
