@@ -9,6 +9,8 @@
  *   tests/data/envelope_reference.csv (written by `test_envelope
  *   --write-reference`); two of them are recomputed here, so the file
  *   cannot drift from the code;
+ * - the defaults' shooting and one-period window against the transient
+ *   alone over whole revolutions, over the same matrix (below);
  * - the quasi-static limit: far below the first resonance the mean DTE
  *   equals the mean loaded static TE for every relief, and the DTE follows
  *   the STE away from the stiffness jumps;
@@ -49,8 +51,8 @@ static int matrix(point *out)
 }
 
 typedef struct outcome {
-    int status, converged;
-    double rms, ppdte, kd, mean_dte;
+    int status, converged, shooting;
+    double rms, ppdte, kd, mean_dte, floquet;
 } outcome;
 
 /* Simulates the point with extra overrides (NULL-terminated, may be NULL). */
@@ -76,6 +78,8 @@ static outcome run_point(const point *p, const char *const *extra)
     spurdyn_sim_result r;
     o.status = spurdyn_simulate(d.model, &d.c.sim, NULL, &r, NULL, NULL);
     o.converged = r.converged;
+    o.shooting = (int)r.shooting;
+    o.floquet = r.floquet_max;
     o.rms = r.rms_accel[0];
     o.ppdte = r.ppdte;
     o.kd = r.dynamic_factor;
@@ -84,7 +88,9 @@ static outcome run_point(const point *p, const char *const *extra)
     return o;
 }
 
-static const char *const reference_sets[] = {"solver.method=adaptive", NULL};
+/* the reference measures over whole revolutions, as it was written */
+static const char *const reference_sets[] = {"solver.method=adaptive", "solver.window=revolution",
+                                             NULL};
 
 static int write_reference(void)
 {
@@ -172,6 +178,50 @@ static void test_matrix(const char *reference_path)
        "does (%d), RMS within 0.5 %% (worst %.3g), PPDTE within 1 %% (worst %.3g), K_d within "
        "1 %% (worst %.3g)",
        n, converged, worst[0], worst[1], worst[2]);
+}
+
+/* The defaults (shooting, one-period window) against the transient alone,
+ * measured over whole revolutions, at every point of the matrix. The
+ * transient stops when a period changes the state by less than
+ * steady_tol = 1e-6 (relative): with the slowest Floquet multiplier mu of
+ * the orbit it is then still about steady_tol / (1 - mu) from it (in the
+ * steady test's scaled state); the shooting accepts a residual up to 0.1
+ * steady_tol, so its orbit is up to a tenth of that off. The measures
+ * weigh the state's error unevenly (the acceleration's RMS, extrema
+ * located between steps): they must agree within ten times
+ * steady_tol / (1 - mu) (mu up to 0.99 here: 1e-3), and both paths stay
+ * within the matrix's envelope to the adaptive reference above. */
+static void test_shooting_against_transient(void)
+{
+    point pts[64];
+    const int n = matrix(pts);
+    static const char *const transient[] = {"solver.shooting=false", "solver.window=revolution",
+                                            NULL};
+    int bad = 0, accepted = 0, not_needed = 0;
+    double worst[3] = {0};
+    for (int i = 0; i < n; i++) {
+        const outcome a = run_point(&pts[i], NULL), b = run_point(&pts[i], transient);
+        const double e[3] = {rel(a.rms, b.rms), rel(a.ppdte, b.ppdte), rel(a.kd, b.kd)};
+        const double bound = 1e-5 / (1.0 - fmin(a.floquet, 0.999));
+        accepted += a.shooting == SPURDYN_SHOOTING_ACCEPTED;
+        not_needed += a.shooting == SPURDYN_SHOOTING_OFF;
+        for (int k = 0; k < 3; k++)
+            worst[k] = fmax(worst[k], e[k]);
+        if (a.status || b.status || !a.converged || !b.converged || e[0] > bound || e[1] > bound ||
+            e[2] > bound) {
+            bad++;
+            ok(false,
+               "%s %g rpm %s: the defaults and the transient differ by more than %.3g: RMS %.9g "
+               "and %.9g (%.3g), PPDTE %.3g, K_d %.3g",
+               pts[i].study, pts[i].speed_rpm, relief_names[pts[i].relief], bound, a.rms, b.rms,
+               e[0], e[1], e[2]);
+        }
+    }
+    ok(bad == 0 && accepted + not_needed == n,
+       "convergence matrix, %d points: the shooting's orbit (accepted %d, the transient settled "
+       "first %d) agrees with the transient within 10 steady_tol / (1 - mu): RMS %.2g, PPDTE %.2g, "
+       "K_d %.2g",
+       n, accepted, not_needed, worst[0], worst[1], worst[2]);
 }
 
 /* Two rows of the reference file recomputed: the file is the code's. */
@@ -342,5 +392,6 @@ int main(int argc, char **argv)
     test_step_check();
     test_reference_live(reference);
     test_matrix(reference);
+    test_shooting_against_transient();
     return done_testing();
 }

@@ -38,10 +38,14 @@ r = [x for x in rows if x['operation_speed_rpm'] == '1500' and x['relief_amount_
 s = json.load(open('$work/one.json'))
 names = ['rms_bearing_accel', 'rms_gear_bearing_accel', 'ppdte_um', 'mean_dte_um', 'pp_bearing_accel',
          'max_mesh_force_N', 'dynamic_factor', 'contact_loss_fraction', 'mesh_frequency_hz']
+# the point keeps a record (its kurtosis), so it measures over a revolution
+# of the orbit the shooting found and simulate over one period of it: the
+# same to rounding
+same = lambda a, b: abs(a - b) <= 1e-12 * max(abs(b), 1e-300)
 for k in names:
-    assert float(r[k]) == s[k], (k, r[k], s[k])
+    assert same(float(r[k]), s[k]), (k, r[k], s[k])
 for k in range(5):
-    assert float(r['mesh_harmonic_%d' % (k + 1)]) == s['mesh_harmonics'][k], k
+    assert same(float(r['mesh_harmonic_%d' % (k + 1)]), s['mesh_harmonics'][k]), k
 \""
 check "the sweep command is the same as run with kind = sweep" bash -c "'$SPURDYN' sweep '$work/sw.ini' --out '$work/sw2' --quiet && cmp '$work/results/sw/sweep.csv' '$work/sw2/sweep.csv'"
 check "sweep --json has one entry per point" bash -c "'$SPURDYN' sweep '$work/sw.ini' --json --quiet | python3 -c 'import json, sys; j = json.load(sys.stdin); assert len(j[\"points\"]) == 6'"

@@ -242,9 +242,11 @@ static void test_point(void)
     spurdyn_diagnostic_clear(&why);
     ok(!spurdyn_point_simulate(&c, &L, rec, &why), "case A point (%s)", why.message);
     spurdyn_sim_result r;
+    spurdyn_sim_record one_rec = {0};
     spurdyn_case one = c.base;
     one.sim.window_revolutions = c.signal_revolutions;
-    spurdyn_case_simulate(&one, &r, NULL, NULL);
+    spurdyn_case_simulate(&one, &r, &one_rec, NULL); /* a record: the window the point keeps */
+    spurdyn_sim_record_free(&one_rec);
     /* the same simulation as spurdyn_case_simulate over the same window */
     ok(rec[SPURDYN_M_RMS1] == r.rms_accel[0] && rec[SPURDYN_M_H1] == r.mesh_harmonics[0] &&
            rec[SPURDYN_M_KD] == r.dynamic_factor,

@@ -51,18 +51,20 @@ typedef struct spurdyn_sim_settings {
     bool energy;            /* integrate the energy balance over the window; false */
     int window_revolutions; /* the window (and record) covers at least this many pinion
                                revolutions; 1..10000; 1 */
-    /* Hybrid shooting (fixed-step RK4 only): after shooting_transient steady
+    /* Hybrid shooting (the fixed-step RK4 method; the adaptive method does
+     * not use it): after shooting_transient steady
      * periods of transient, Newton on x(kT) = x(0) with a finite-difference
      * monodromy; accepted only if every non-neutral Floquet multiplier is
      * inside the unit circle, two check periods pass the steady test and the
      * transient was approaching the orbit; otherwise the transient goes on.
-     * k = 1, or the period-k (k <= 4) the transient shows. false by default. */
+     * k = 1, or the period-k (k <= 4) the transient shows. The result says
+     * which path gave it (spurdyn_sim_result.shooting). true by default. */
     bool shooting;
     int shooting_transient; /* 1..100000; 10 */
     /* Measure over one steady period instead of whole revolutions when no
      * record is asked for: exact for a periodic response (one mesh period
      * without per-tooth effects, else the revolution / hunting period, which
-     * is the window anyway). false by default. */
+     * is the window anyway). true by default. */
     bool one_period_window;
     /* When this points at a nonzero value (a flag a signal handler sets),
      * spurdyn_simulate (and the nonlinear tools) stop at the next step end

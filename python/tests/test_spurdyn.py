@@ -144,8 +144,9 @@ def test_threads_run_beside_each_other():
 
 
 def test_ctrl_c_stops_a_run_within_a_second():
-    # a run of many seconds: a million steady periods before the window
-    study = spurdyn.Study(solver={"min_periods": 1000000, "max_mesh_periods": 100000000})
+    # a run of many seconds: a million periods of transient before the window
+    study = spurdyn.Study(solver={"min_periods": 1000000, "max_mesh_periods": 100000000,
+                                  "shooting": False})
     sent = []
 
     def interrupt():

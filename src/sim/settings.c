@@ -15,7 +15,8 @@ void spurdyn_sim_settings_defaults(spurdyn_sim_settings *s)
     s->max_mesh_periods = 20000;
     s->nharmonics = 5;
     s->window_revolutions = 1;
-    s->shooting = false;
+    s->shooting = true;
+    s->one_period_window = true;
     s->shooting_transient = 10;
     s->step_phase = 0.5;
     s->step_tol = 3e-3;
@@ -48,9 +49,6 @@ spurdyn_status spurdyn_sim_settings_validate(const spurdyn_sim_settings *s,
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "solver.shooting_transient",
                                       "shooting transient %d is outside [1, 100000]",
                                       s->shooting_transient);
-    if (s->shooting && s->solver.method != SPURDYN_SOLVER_RK4)
-        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNSUPPORTED, "solver.shooting",
-                                      "shooting needs the fixed-step rk4 method");
     if (!(s->step_phase == 0.0 || (s->step_phase >= 0.05 && s->step_phase <= 2.5)))
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "solver.step_phase",
                                       "step phase %g rad is outside [0.05, 2.5] (or off)",

@@ -339,10 +339,10 @@ static spurdyn_status transient_period_done(sim_job *j, bool *shot_due)
     memmove(j->hist[1], j->hist[0], sizeof j->hist[0] * (NHIST - 1));
     memcpy(j->hist[0], y, sizeof j->hist[0]);
     j->nhist += j->nhist < NHIST;
-    /* shooting after shooting_transient periods, and again after 4, 16,
-     * 64 ... times as many if it fell back (the transient may show a
-     * period-k response only later) */
-    if (s->shooting && n == j->next_shot) {
+    /* shooting (fixed-step RK4) after shooting_transient periods, and again
+     * after 4, 16, 64 ... times as many if it fell back (the transient may
+     * show a period-k response only later) */
+    if (s->shooting && s->solver.method == SPURDYN_SOLVER_RK4 && n == j->next_shot) {
         *shot_due = true;
         return SPURDYN_OK;
     }

@@ -174,12 +174,12 @@ extern const char *const spurdyn_choices_window[];
       "absolute tolerance of the adaptive method")                                                 \
     X(SOLVER_HARM, "solver", "harmonics", INT, "", 1, 16, "5", NULL,                               \
       "mesh harmonics of the pinion bearing acceleration reported")                                \
-    X(SOLVER_SHOOT, "solver", "shooting", BOOL, "", 0, 0, "false", NULL,                           \
-      "hybrid shooting: Newton on the period map after shooting_transient periods (rk4), "         \
-      "Floquet-checked, else the transient goes on")                                               \
+    X(SOLVER_SHOOT, "solver", "shooting", BOOL, "", 0, 0, "true", NULL,                            \
+      "hybrid shooting: Newton on the period map after shooting_transient periods (rk4; the "      \
+      "adaptive method does not use it), Floquet-checked, else the transient goes on")             \
     X(SOLVER_SHOOT_T, "solver", "shooting_transient", INT, "", 1, 100000, "10", NULL,              \
       "steady periods of transient before the shooting")                                           \
-    X(SOLVER_WINDOW, "solver", "window", CHOICE, "", 0, 0, "revolution", spurdyn_choices_window,   \
+    X(SOLVER_WINDOW, "solver", "window", CHOICE, "", 0, 0, "period", spurdyn_choices_window,       \
       "measure over whole pinion revolutions, or over one steady period when no time series is "   \
       "kept (exact for a periodic response)")                                                      \
     X(SOLVER_LANES, "solver", "lanes", CHOICE, "", 0, 0, "auto", spurdyn_choices_lanes,            \
