@@ -116,10 +116,29 @@ int main(void)
     ok(e_sh.shooting == SPURDYN_SHOOTING_FELL_BACK && e_sh.shooting_attempts == 1 &&
            e_sh.rms_accel[0] == e_tr.rms_accel[0] && !e_sh.converged,
        "a fallback keeps the transient's numbers bit for bit (%s)", e_sh.shooting_reason);
-    /* off by default: the default results are unchanged */
+    /* the transient alone (shooting off) gives what it always gave */
     spurdyn_sim_result a = run(design, false, 1e-6);
     ok(a.shooting == SPURDYN_SHOOTING_OFF && a.rms_accel[0] == 298.44601352367175,
-       "shooting off by default: case A RMS 298.44601352367175 bit for bit");
+       "the transient alone: case A RMS 298.44601352367175 bit for bit");
+    /* a transient already on a period-2 orbit: case A over-relieved (24 um
+     * over 5.2 mm) at 256 steps per mesh alternates between two periods
+     * 1.1e-3 apart, which the one-period steady test never passes; the
+     * shooting finds the state k-periodic before any Newton step and
+     * accepts it once its monodromy shows it stable. (At 512 and 1024 steps
+     * the response is period 1: the doubling is the step's; its RMS is
+     * within 1e-3 of the fine step's.) */
+    static const char *const over[] = {"relief.type=tip", "relief.amount_um=24",
+                                       "relief.length_mm=5.2", NULL};
+    static const char *const over_fine[] = {"relief.type=tip", "relief.amount_um=24",
+                                            "relief.length_mm=5.2", "solver.steps_per_mesh=1024",
+                                            NULL};
+    spurdyn_sim_result p2a = run_budget(over, true), fine = run_budget(over_fine, true);
+    ok(p2a.converged && p2a.shooting == SPURDYN_SHOOTING_ACCEPTED && p2a.period_meshes == 2 &&
+           p2a.newton_iterations == 0 && p2a.floquet_max < 1.0 && p2a.periods < 1000 &&
+           rel(p2a.rms_accel[0], fine.rms_accel[0]) < 1e-3,
+       "a transient already on a stable period-2 orbit is accepted (%d periods, Floquet %.3g; "
+       "RMS %.6g, 1024 steps %.6g)",
+       p2a.periods, p2a.floquet_max, p2a.rms_accel[0], fine.rms_accel[0]);
 
     /* the one-period window: one steady period measures what a revolution does when the
      * response is periodic (shot orbit: the state repeats to ~1e-9) */

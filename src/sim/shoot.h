@@ -46,6 +46,7 @@ struct sim_shot {
     shoot_stage stage;
     int k, iter, jacobians;
     bool have_svd;
+    bool have_monodromy; /* M of the current z (the Floquet check needs it) */
     double resid, prev_resid, newton_tol;
     double sc[D], hist0[D], z[D], F0[D], r[D], F_first[D], a[D];
     gsl_matrix *A, *Q, *R, *M, *J, *V, *C, *Mlin;

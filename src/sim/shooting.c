@@ -172,6 +172,7 @@ shoot_next sim_shoot_start(const shoot_ctx *c, double (*hist)[D], int nhist, sim
     sh->jacobians = 0;
     sh->prev_resid = INFINITY;
     sh->have_svd = false;
+    sh->have_monodromy = false;
     return ask(sh, SH_MAP, sh->k, c->t0, sh->z);
 }
 
@@ -232,8 +233,15 @@ static shoot_next newton_map_done(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_
         resid = fmax(resid, fabs(sh->r[i]));
     }
     sh->resid = resid;
-    if (resid < sh->newton_tol)
+    if (resid < sh->newton_tol) {
+        /* the transient's state is already the orbit (a period-k response
+         * the one-period steady test cannot see settle): its monodromy still
+         * decides whether the orbit is stable */
+        if (!sh->have_monodromy && !monodromy(c, sh, res))
+            FALL_BACK("the period map failed in the monodromy (iteration %d)", sh->iter);
+        sh->have_monodromy = true;
         return newton_done(c, sh, res);
+    }
     if (!sh->have_svd || resid > 0.1 * sh->prev_resid) {
         if (sh->jacobians == 4) {
             /* stalled (a non-smooth map): an orbit within a tenth of the
@@ -244,6 +252,7 @@ static shoot_next newton_map_done(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_
         }
         if (!monodromy(c, sh, res))
             FALL_BACK("the period map failed in the monodromy (iteration %d)", sh->iter);
+        sh->have_monodromy = true;
         /* J = (M - I) Q[:, 1:]: corrections orthogonal to the neutral
          * rigid angle, which the period map cannot fix */
         for (int i = 0; i < D; i++)
@@ -308,8 +317,8 @@ static shoot_next safeguards(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_resul
     const double *sc = sh->sc, resid = sh->resid;
     if (!(resid < sh->newton_tol) && !(sh->jacobians == 4 && resid < 0.1 * c->tol))
         FALL_BACK("Newton did not converge in 16 iterations (residual %.3g)", resid);
-    if (!sh->have_svd)
-        FALL_BACK("the transient state was already periodic");
+    if (!sh->have_monodromy)
+        FALL_BACK("no monodromy of the orbit to check its stability");
     /* Floquet multipliers of the last monodromy on the quotient by the rigid
      * rotation (its angle and speed span an invariant subspace, multipliers
      * 1): C = Q[:, 2:]^T M Q[:, 2:]; every one must be inside the unit circle */
@@ -360,7 +369,9 @@ static shoot_next safeguards(const shoot_ctx *c, sim_shot *sh, spurdyn_sim_resul
         size = fmax(size, fabs(e0[i]));
     }
     res->linear_mismatch = size > 0.0 ? pred / size : 0.0;
-    if (!(pred <= 0.2 * size))
+    /* (a transient already on the orbit, within Newton's tolerance, heads
+     * nowhere else) */
+    if (size > sh->newton_tol && !(pred <= 0.2 * size))
         FALL_BACK("the transient is outside the orbit's linear range (mismatch %.3g): it "
                   "may be heading for another orbit",
                   pred / size);
