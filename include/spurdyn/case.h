@@ -120,6 +120,31 @@ typedef struct spurdyn_case_run {
  * the runs are not all filled). */
 spurdyn_status spurdyn_case_run_many(spurdyn_case_run *runs, int n, int lanes);
 
+/* ---- a pool of lanes shared by independent callers ----------------------- */
+
+/* Independent searches (the cells of a design table, each on its own
+ * thread) ask for one design's simulations at a time, too few to fill the
+ * vector lanes. A pool gathers the cases of every caller waiting on it
+ * into batches of up to `lanes` cases and runs at most `workers` batches at
+ * once, each on the thread of a caller that waits (no threads of its own).
+ * A batch starts when it is full or when every caller that joined is
+ * waiting (none can add more). Each run's outputs are exactly
+ * spurdyn_case_run_many's, so a search's history does not depend on whom
+ * it shared the lanes with. */
+typedef struct spurdyn_case_pool spurdyn_case_pool;
+
+/* lanes: cases per batch (1..128); workers: batches at once (>= 1). */
+spurdyn_status spurdyn_case_pool_create(int lanes, int workers, spurdyn_case_pool **out);
+void spurdyn_case_pool_destroy(spurdyn_case_pool *p);
+/* A caller joins before its first run and leaves after its last: the pool
+ * waits for the callers that joined and are not waiting yet. */
+void spurdyn_case_pool_join(spurdyn_case_pool *p);
+void spurdyn_case_pool_leave(spurdyn_case_pool *p);
+/* Runs n cases (in the batches of the pool) and returns when they are
+ * done: what spurdyn_case_run_many(runs, n, lanes) returns. The caller
+ * must have joined. */
+spurdyn_status spurdyn_case_pool_run(spurdyn_case_pool *p, spurdyn_case_run *runs, int n);
+
 #ifdef __cplusplus
 }
 #endif

@@ -150,6 +150,26 @@ static void finish_eval(const spurdyn_optim_params *p, int ndraws, int npts, dou
     }
 }
 
+/* Runs the simulations on the optimiser's threads, each a contiguous share
+ * in the lanes of one batch (inside a search's thread, on that thread). */
+static spurdyn_status run_on_threads(const spurdyn_optimizer *o, spurdyn_case_run *runs, int nsim)
+{
+    const spurdyn_optim_params *p = &o->p;
+    spurdyn_status failed = SPURDYN_OK;
+#pragma omp parallel num_threads(                                                                  \
+    p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1 && !omp_in_parallel())
+    {
+        const int t = omp_get_thread_num(), T = omp_get_num_threads();
+        const int lo = nsim * t / T, hi = nsim * (t + 1) / T;
+        spurdyn_status st = spurdyn_case_run_many(runs + lo, hi - lo, o->base.lanes);
+        if (st) {
+#pragma omp atomic write
+            failed = st;
+        }
+    }
+    return failed;
+}
+
 /* Evaluates designs d[0 .. m-1]: their draws and operating points are
  * independent simulations, all of them run together, each thread a
  * contiguous share in the lanes of one batch (so the points of a
@@ -193,19 +213,9 @@ static void compute_evals(const spurdyn_optimizer *o, const spurdyn_design *d, i
     }
     for (int k = 0; k < nsim; k++)
         runs[k].c = &cs[k];
-    spurdyn_status failed = SPURDYN_OK;
-    /* (inside the searches' threads, each runs its own designs) */
-#pragma omp parallel num_threads(                                                                  \
-    p->threads > 0 ? p->threads : omp_get_max_threads()) if (nsim > 1 && !omp_in_parallel())
-    {
-        const int t = omp_get_thread_num(), T = omp_get_num_threads();
-        const int lo = nsim * t / T, hi = nsim * (t + 1) / T;
-        spurdyn_status st = spurdyn_case_run_many(runs + lo, hi - lo, o->base.lanes);
-        if (st) {
-#pragma omp atomic write
-            failed = st;
-        }
-    }
+    /* in the pool's lanes with other searches' designs, or on the threads */
+    const spurdyn_status failed =
+        o->pool ? spurdyn_case_pool_run(o->pool, runs, nsim) : run_on_threads(o, runs, nsim);
     /* in case order, as one simulation after another would give */
     for (int e = 0; e < m; e++) {
         bool feas = true, conv = true;

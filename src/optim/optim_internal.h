@@ -37,7 +37,8 @@ struct spurdyn_optimizer {
     spurdyn_progress_fn progress;
     void *progress_ctx;
     double t_start;
-    volatile int stop; /* set by spurdyn_optimizer_request_stop */
+    volatile int stop;       /* set by spurdyn_optimizer_request_stop */
+    spurdyn_case_pool *pool; /* where the simulations run, or NULL: on the threads */
 };
 
 /* Monotonic wall time [s]. */

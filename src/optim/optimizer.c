@@ -77,6 +77,11 @@ void spurdyn_optimizer_references(const spurdyn_optimizer *o, spurdyn_design *ba
         *classic = o->classic;
 }
 
+void spurdyn_optimizer_set_pool(spurdyn_optimizer *o, spurdyn_case_pool *pool)
+{
+    o->pool = pool;
+}
+
 void spurdyn_optimizer_destroy(spurdyn_optimizer *o)
 {
     if (!o)
