@@ -745,12 +745,11 @@ static void sweep_run(worker *w)
     sweep_job *j = w->ctx;
     j->eval.stop = &w->stop;
     j->t0 = omp_get_wtime();
-    j->st = j->eval.table
-                ? spurdyn_points_run(j->npoints, NULL, j->record_len, spurdyn_plan_eval_point,
-                                     sweep_done, j, j->cfg.sweep.threads, &w->stop)
-                : spurdyn_points_run_grouped(j->npoints, NULL, j->record_len, 16,
-                                             spurdyn_plan_eval_group, sweep_done, j,
-                                             j->cfg.sweep.threads, &w->stop);
+    j->st = j->eval.table ? spurdyn_table_run(&j->eval, &j->cfg, NULL, NULL, sweep_done, j,
+                                              j->cfg.sweep.threads, &w->stop)
+                          : spurdyn_points_run_grouped(j->npoints, NULL, j->record_len, 16,
+                                                       spurdyn_plan_eval_group, sweep_done, j,
+                                                       j->cfg.sweep.threads, &w->stop);
 }
 
 /* A 2-D view (rows x n, rows record_len apart) into the block cap owns. */

@@ -22,6 +22,7 @@ spurdyn_sources = files(
   'sim/batch.c',
   'sim/trajectory.c',
   'case/case.c',
+  'case/pool.c',
   'signal/signal.c',
   'nonlinear/nonlinear.c',
   'optim/params.c',
@@ -39,6 +40,7 @@ spurdyn_sources = files(
   'sweep/runner.c',
   'sweep/point.c',
   'sweep/spectrum.c',
+  'sweep/table.c',
 )
 
 spurdyn_lib_deps = [m_dep, gsl_dep, inih_dep, fftw_dep, nlopt_dep, ipopt_dep, openmp_dep]

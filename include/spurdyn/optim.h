@@ -151,6 +151,11 @@ void spurdyn_optimizer_destroy(spurdyn_optimizer *o);
  * searches to stop, as spurdyn_optimizer_request_stop. */
 void spurdyn_optimizer_set_progress(spurdyn_optimizer *o, spurdyn_progress_fn fn, void *ctx);
 
+/* The simulations of every evaluation go to pool (shared with other
+ * optimizers on other threads; the caller joins it on the thread that
+ * runs this optimizer's searches) instead of the optimizer's threads; NULL
+ * goes back to the threads. Changes no result. */
+void spurdyn_optimizer_set_pool(spurdyn_optimizer *o, spurdyn_case_pool *pool);
 /* Asks a running search to stop at its next evaluation (safe to call from
  * another thread or from a flag a signal handler set); the searches then
  * return their best so far with the status "interrupted". */
@@ -195,6 +200,21 @@ spurdyn_status spurdyn_optimizer_run(spurdyn_optimizer *o, int condition,
  * Returns SPURDYN_ERR_INVALID_ARG or SPURDYN_ERR_NOMEM, else SPURDYN_OK. */
 spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int *cond,
                                           spurdyn_optim_result *out, spurdyn_status *status);
+/* A search of one condition warm-started from designs starts[0 .. n-1]
+ * (1 <= n <= 4; the optima of neighbouring operating points, say): a local
+ * polish from each (its relief type and shape; the local algorithm and
+ * budget of a search's polishes), then a check of their basin: the first
+ * `check` evaluations of the global stage of the first start's relief
+ * kind (a deterministic algorithm such as DIRECT-L repeats them at the
+ * start of a full stage, where the cache answers them) and a polish from
+ * their best. When the check finds a design better than the starts'
+ * polishes (by more than 1e-3 of the objective), their basin is not this case's best: the full
+ * search of spurdyn_optimizer_run follows and the best of all is the result (*full says whether it
+ * ran). */
+spurdyn_status spurdyn_optimizer_run_warm(spurdyn_optimizer *o, int condition,
+                                          const spurdyn_design *starts, int n, int check,
+                                          spurdyn_optim_result *out, bool *full);
+
 /* Convergence history of the searches so far: evaluation count, objective,
  * best feasible so far. Returns the count; arrays owned by the optimizer. */
 long spurdyn_optimizer_history(const spurdyn_optimizer *o, const double **objective,

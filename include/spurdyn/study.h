@@ -186,7 +186,8 @@ typedef struct spurdyn_bifurcation_config {
 typedef struct spurdyn_sweep_config {
     char plot_metrics[SPURDYN_LIST_MAX + 1]; /* metric names, or "none" */
     bool spectra, traces;
-    int threads; /* 0: OpenMP's default */
+    int threads;     /* 0: OpenMP's default */
+    bool warm_start; /* design tables: cells warm-started along axis 1 (spurdyn_table_run) */
 } spurdyn_sweep_config;
 
 /* Everything a study asks for, resolved: the case (physics, solver,

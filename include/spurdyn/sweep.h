@@ -229,6 +229,39 @@ enum {
  * when *stop becomes non-zero. why (may be NULL) says why it failed. */
 spurdyn_status spurdyn_point_optimise(const spurdyn_study_config *c, double *record,
                                       const volatile sig_atomic_t *stop, spurdyn_diagnostic *why);
+/* The same, each condition's search warm-started from the optimum of the
+ * record `previous` (a neighbouring point's; NULL, or a row without a
+ * design: searched on its own) with spurdyn_optimizer_run_warm, its basin
+ * checked by a quarter of the global stage's evaluations; the simulations
+ * in pool's lanes when pool is not NULL (the caller joined it). */
+spurdyn_status spurdyn_point_optimise_from(const spurdyn_study_config *c, const double *previous,
+                                           spurdyn_case_pool *pool, double *record,
+                                           const volatile sig_atomic_t *stop,
+                                           spurdyn_diagnostic *why);
+
+/* ---- design tables: cells in chains ------------------------------------ */
+
+/* The cells of a design table whose study asks for warm starts
+ * (sweep.warm_start) over a factorial plan go in chains along axis 1:
+ * point i follows point i - stride (stride: the points of axes 2..n) and
+ * starts from its optimum; the first of each chain is searched on its
+ * own. A cell's result so depends on its chain's cells before it, never on
+ * threads or ranks: give a rank whole chains (chain of point i: i %
+ * stride). Returns the stride, or npoints when the cells are independent
+ * (no warm starts, a Latin hypercube). */
+long spurdyn_table_chain_stride(const spurdyn_study_config *c, const spurdyn_plan *plan);
+
+/* Evaluates every cell whose skip[i] is 0 (skip may be NULL), as
+ * spurdyn_points_run does for spurdyn_plan_eval_point: the chains at once,
+ * their searches' simulations pooled in the vector lanes (c's solver.lanes)
+ * and run on `threads` threads (0: OpenMP's default). A chain's cell after
+ * a skipped one starts from known's record of it (records of the points
+ * already finished, npoints x SPURDYN_TABLE_RECORD; may be NULL: then from
+ * nothing). done receives each finished cell, one call at a time. */
+spurdyn_status spurdyn_table_run(const spurdyn_plan_eval *ev, const spurdyn_study_config *c,
+                                 const unsigned char *skip, const double *known,
+                                 spurdyn_point_done done, void *ctx, int threads,
+                                 const volatile sig_atomic_t *stop);
 
 /* ---- the spectrum of one point ------------------------------------------- */
 

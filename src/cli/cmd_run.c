@@ -68,7 +68,8 @@ static int run_points_study(const cli_options *opt, spurdyn_study *study, bool t
                       .eval_group = table ? NULL : spurdyn_plan_eval_group,
                       .group = 16,
                       .ctx = &ctx,
-                      .threads = cfg.sweep.threads};
+                      .threads = cfg.sweep.threads,
+                      .table = table ? &cfg : NULL};
     bool root;
     rc = cli_points_run(opt, study, opt->out_dir, &pts, &root);
     /* interrupted: the finished points are written too (the rest "not_run"),

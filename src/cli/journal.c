@@ -415,11 +415,17 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
     char path[1200];
     if (out_dir && (rc = journal_open(opt, study, out_dir, p, done, path, sizeof path, &r.journal)))
         goto out;
-    /* the k-th unfinished point goes to rank k mod size */
+    /* the k-th unfinished point goes to rank k mod size; a table's cells
+     * in chains: chain k (of its unfinished cells) to rank k mod size */
+    const long stride =
+        p->table ? spurdyn_table_chain_stride(p->table, ((const spurdyn_plan_eval *)p->ctx)->plan)
+                 : p->npoints;
     long k = 0;
     for (long i = 0; i < p->npoints; i++) {
         skip[i] = done[i];
-        if (!done[i])
+        if (!done[i] && stride < p->npoints)
+            skip[i] = (i % stride) % mpi_size != mpi_rank;
+        else if (!done[i])
             skip[i] = (k++ % mpi_size) != mpi_rank;
     }
     r.total_todo = 0;
@@ -431,7 +437,9 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
     r.t0 = now();
     r.last = r.t0;
     spurdyn_status st =
-        p->eval_group
+        p->table ? spurdyn_table_run(p->ctx, p->table, skip, p->records, on_done, &r, p->threads,
+                                     &cli_interrupted)
+        : p->eval_group
             ? spurdyn_points_run_grouped(p->npoints, skip, p->record_len, p->group, eval_group,
                                          on_done, &r, p->threads, &cli_interrupted)
             : spurdyn_points_run(p->npoints, skip, p->record_len, eval_point, on_done, &r,

@@ -20,6 +20,8 @@ typedef struct cli_points {
     int group;
     void *ctx;
     int threads; /* 0: OpenMP default */
+    /* or a design table's cells in chains (ctx: its spurdyn_plan_eval) */
+    const spurdyn_study_config *table;
     /* results, filled by cli_points_run: npoints x record_len, a status per point */
     double *records;
     int *status;

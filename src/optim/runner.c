@@ -112,6 +112,36 @@ static void run_job(search_plan *pl, int q, int k)
     optim_run_local(r, p->local, p->local_evaluations, start, 0.05);
 }
 
+/* Search q of the plan for condition position i, relief type and shape. */
+static void add_search(search_plan *pl, int i, int type, int shape)
+{
+    spurdyn_optimizer *o = pl->o;
+    const spurdyn_optim_params *p = &o->p;
+    search_ctx *s = &pl->s[pl->jobs.ns];
+    optim_jobs_add(&pl->jobs, i, 2 * type + shape);
+    s->o = o;
+    s->cond = pl->jobs.cond[i];
+    s->d = o->base_design;
+    s->d.type = (spurdyn_relief_type)type;
+    s->d.shape = (spurdyn_relief_shape)shape;
+    for (int v = 0; v < SPURDYN_NVARS; v++)
+        if (p->vary[v] && !(v == SPURDYN_VAR_X2 && p->hold_centre_distance))
+            s->idx[s->n++] = v;
+    for (int k = 0; k < NRUNS; k++)
+        s->run[k].s = s;
+}
+
+/* The unit coordinates of design d in search s's variables. */
+static void unit_of(const search_ctx *s, const spurdyn_design *d, double *u)
+{
+    const spurdyn_optim_params *p = &s->o->p;
+    for (int i = 0; i < s->n; i++) {
+        const int v = s->idx[i];
+        const double x = fmin(fmax(d->x[v], p->lower[v]), p->upper[v]);
+        u[i] = (x - p->lower[v]) / (p->upper[v] - p->lower[v]);
+    }
+}
+
 /* Condition i's result once its searches are done: the best over them
  * (the first on a tie), their counts and the status of the best one's
  * global run and first polish. */
@@ -197,25 +227,11 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
     o->twins = false;
     for (int i = 0; i < n; i++)
         o->twins = o->twins || cond[i] == 2;
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; i < n; i++)
         for (int type = SPURDYN_RELIEF_TIP; type <= SPURDYN_RELIEF_TIP_ROOT; type++)
-            for (int shape = SPURDYN_RELIEF_LINEAR; shape <= SPURDYN_RELIEF_PARABOLIC; shape++) {
-                if (!(p->types & (1u << type)) || !(p->shapes & (1u << shape)))
-                    continue;
-                search_ctx *s = &pl->s[pl->jobs.ns];
-                optim_jobs_add(&pl->jobs, i, 2 * type + shape);
-                s->o = o;
-                s->cond = cond[i];
-                s->d = o->base_design;
-                s->d.type = (spurdyn_relief_type)type;
-                s->d.shape = (spurdyn_relief_shape)shape;
-                for (int v = 0; v < SPURDYN_NVARS; v++)
-                    if (p->vary[v] && !(v == SPURDYN_VAR_X2 && p->hold_centre_distance))
-                        s->idx[s->n++] = v;
-                for (int k = 0; k < NRUNS; k++)
-                    s->run[k].s = s;
-            }
-    }
+            for (int shape = SPURDYN_RELIEF_LINEAR; shape <= SPURDYN_RELIEF_PARABOLIC; shape++)
+                if ((p->types & (1u << type)) && (p->shapes & (1u << shape)))
+                    add_search(pl, i, type, shape);
     /* form (b)'s gradients use the threads themselves: its searches go in turn */
     int threads = p->threads > 0 ? p->threads : 1;
 #ifdef _OPENMP
@@ -256,6 +272,86 @@ spurdyn_status spurdyn_optimizer_run_many(spurdyn_optimizer *o, int n, const int
     optim_merge_history(o, pl->s, pl->jobs.ns);
     free_plan(pl);
     return SPURDYN_OK;
+}
+
+spurdyn_status spurdyn_optimizer_run_warm(spurdyn_optimizer *o, int condition,
+                                          const spurdyn_design *starts, int n, int check,
+                                          spurdyn_optim_result *out, bool *full)
+{
+    *full = false;
+    if (!o || !out || !starts || condition < 0 || condition > 2 || n < 1 || n > 4 || check < 0)
+        return SPURDYN_ERR_INVALID_ARG;
+    const spurdyn_optim_params *p = &o->p;
+    if (p->form != SPURDYN_FORM_MINIMISE || p->local == SPURDYN_LOCAL_NONE) {
+        *full = true; /* nothing to polish with: the full search */
+        return spurdyn_optimizer_run(o, condition, out);
+    }
+    search_plan *pl = calloc(1, sizeof *pl);
+    if (!pl)
+        return SPURDYN_ERR_NOMEM;
+    pl->o = o;
+    optim_jobs_init(&pl->jobs, 1, &condition);
+    o->cond_best[condition] = INFINITY;
+    o->progress_n = o->hist_n;
+    o->twins = condition == 2;
+    /* a search per start (its relief kind), its polish from the start */
+    for (int k = 0; k < n; k++) {
+        add_search(pl, 0, starts[k].type, starts[k].shape);
+        search_ctx *s = &pl->s[pl->jobs.ns - 1];
+        double u[SPURDYN_NVARS];
+        unit_of(s, &starts[k], u);
+        if (p->max_seconds > 0)
+            s->deadline = optim_now() + p->max_seconds;
+        s->run[RUN_FROM_GLOBAL].ran = true;
+        optim_run_local(&s->run[RUN_FROM_GLOBAL], p->local, p->local_evaluations, u,
+                        0.05); /* a search's first step: a tenth of it kept a start on a bound */
+        ;
+    }
+    /* the basin check: the first evaluations of the global stage, and a
+     * polish from their best */
+    search_ctx *first = &pl->s[0];
+    if (check > 0 && p->global != SPURDYN_GLOBAL_NONE) {
+        first->run[RUN_GLOBAL].ran = true;
+        optim_run_global(&first->run[RUN_GLOBAL], p->global, check);
+        if (first->run[RUN_GLOBAL].have_best) {
+            double u[SPURDYN_NVARS];
+            unit_of(first, &first->run[RUN_GLOBAL].best, u);
+            first->run[RUN_CLASSIC].ran = true;
+            optim_run_local(&first->run[RUN_CLASSIC], p->local, p->local_evaluations, u, 0.05);
+        }
+    }
+    spurdyn_optim_result warm;
+    const spurdyn_status wst = finish_condition(pl, 0, &warm);
+    double polished = INFINITY; /* the starts' basins' best */
+    for (int q = 0; q < pl->jobs.ns; q++) {
+        const search_run *r = &pl->s[q].run[RUN_FROM_GLOBAL];
+        if (r->have_best)
+            polished = fmin(polished, r->best_eval.objective);
+    }
+    const search_run *g = &first->run[RUN_GLOBAL], *gp = &first->run[RUN_CLASSIC];
+    const double checked = fmin(g->have_best ? g->best_eval.objective : HUGE_VAL,
+                                gp->have_best ? gp->best_eval.objective : HUGE_VAL);
+    /* better by more than the polishes' own tolerance (1e-3 of the objective) */
+    const bool other_basin = checked < polished * (1.0 - 1e-3);
+    optim_merge_history(o, pl->s, pl->jobs.ns);
+    free_plan(pl);
+    if (!other_basin || spurdyn_optimizer_stopped(o)) {
+        *out = warm;
+        return wst;
+    }
+    *full = true;
+    spurdyn_optim_result cold;
+    const spurdyn_status cst = spurdyn_optimizer_run(o, condition, &cold);
+    const bool warm_better = !wst && (cst || warm.eval.objective < cold.eval.objective);
+    *out = warm_better ? warm : cold;
+    out->evaluations = warm.evaluations + cold.evaluations;
+    out->unconverged = warm.unconverged + cold.unconverged;
+    out->failed = warm.failed + cold.failed;
+    if (warm_better) {
+        o->found[condition] = warm.design;
+        o->have_found[condition] = true;
+    }
+    return warm_better ? wst : cst;
 }
 
 spurdyn_status spurdyn_optimizer_run(spurdyn_optimizer *o, int condition, spurdyn_optim_result *out)

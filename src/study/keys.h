@@ -313,6 +313,9 @@ extern const char *const spurdyn_choices_window[];
       "on the pit's passage when the defect is enabled)")                                          \
     X(SWEEP_THREADS, "sweep", "threads", INT, "", 0, 256, "0", NULL,                               \
       "threads evaluating points (0: OpenMP default)")                                             \
+    X(SWEEP_WARM, "sweep", "warm_start", BOOL, "", 0, 0, "true", NULL,                             \
+      "tables: each cell starts from the optimum before it on axis 1, the global stage only "      \
+      "where a short check finds a better basin (false: cells on their own)")                      \
     X(TOL_LEVELS, "tolerance", "levels_um", LIST, "um", 0, 0, "2,5,10,20", NULL,                   \
       "profile-error tolerances e studied, ascending")                                             \
     X(TOL_DRAWS, "tolerance", "draws", INT, "", 1, 1000000, "100", NULL,                           \

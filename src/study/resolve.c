@@ -326,6 +326,7 @@ spurdyn_status spurdyn_study_resolve(const spurdyn_study *s, spurdyn_study_confi
     sw->spectra = CHOICE(SWEEP_SPECTRA) == 1;
     sw->traces = CHOICE(SWEEP_TRACES) == 1;
     sw->threads = (int)NUM(SWEEP_THREADS);
+    sw->warm_start = CHOICE(SWEEP_WARM) == 1;
 #undef NUM
 #undef CHOICE
     /* Every key was range-checked when set; the struct validators agree

@@ -270,8 +270,89 @@ static void fill_row(spurdyn_optimizer *o, const spurdyn_design *d, bool pitted,
     row[SPURDYN_TF_EVALUATIONS] = (double)evaluations;
 }
 
+/* The design of a record's row (SI), as a start for the search of p: its
+ * relief kind one p searches (a row without relief starts the first kind
+ * p searches at amount 0); false when the row has no design. */
+static bool row_design(const spurdyn_optim_params *p, const double *row, spurdyn_design *d)
+{
+    if (!isfinite(row[SPURDYN_TF_X1]) || !isfinite(row[SPURDYN_TF_AMOUNT_UM]) ||
+        !isfinite(row[SPURDYN_TF_OBJECTIVE]))
+        return false;
+    memset(d, 0, sizeof *d);
+    d->x[SPURDYN_VAR_X1] = row[SPURDYN_TF_X1];
+    d->x[SPURDYN_VAR_X2] = row[SPURDYN_TF_X2];
+    d->x[SPURDYN_VAR_AMOUNT] = row[SPURDYN_TF_AMOUNT_UM] * 1e-6;
+    d->x[SPURDYN_VAR_LENGTH] = row[SPURDYN_TF_LENGTH_MM] * 1e-3;
+    d->x[SPURDYN_VAR_TOLERANCE] = row[SPURDYN_TF_TOLERANCE_UM] * 1e-6;
+    d->type = (spurdyn_relief_type)row[SPURDYN_TF_TYPE];
+    d->shape = (spurdyn_relief_shape)row[SPURDYN_TF_SHAPE];
+    if (!(p->types & (1u << d->type)) || !(p->shapes & (1u << d->shape))) {
+        int t = SPURDYN_RELIEF_TIP, s = SPURDYN_RELIEF_LINEAR;
+        while (t < SPURDYN_RELIEF_TIP_ROOT && !(p->types & (1u << t)))
+            t++;
+        while (s < SPURDYN_RELIEF_PARABOLIC && !(p->shapes & (1u << s)))
+            s++;
+        d->type = (spurdyn_relief_type)t;
+        d->shape = (spurdyn_relief_shape)s;
+        d->x[SPURDYN_VAR_AMOUNT] = 0.0;
+    }
+    return true;
+}
+
+/* The searches of a cell: from the previous cell's optima (warm) or on
+ * their own (cold). The relief that suits a load scales with the teeth's
+ * deflection under it, which the classic rule is: the previous optimum's
+ * amount and length are scaled by the ratio of this cell's classic rule to
+ * the previous cell's, and the classic rule itself is the second start. */
+static spurdyn_status cell_searches(spurdyn_optimizer *o, const spurdyn_optim_params *p, int nc,
+                                    const double *previous, const spurdyn_design *classic,
+                                    spurdyn_optim_result *res, spurdyn_status *cst)
+{
+    spurdyn_design start[2][2];
+    bool warm = previous != NULL;
+    const double *prev_classic = previous + (size_t)SPURDYN_TROW_CLASSIC * SPURDYN_TF_COUNT;
+    for (int cond = 0; warm && cond < nc; cond++) {
+        spurdyn_design *d = &start[cond][0];
+        warm =
+            row_design(p, previous + (size_t)(SPURDYN_TROW_HEALTHY + cond) * SPURDYN_TF_COUNT, d);
+        const double ra =
+            classic->x[SPURDYN_VAR_AMOUNT] / (prev_classic[SPURDYN_TF_AMOUNT_UM] * 1e-6);
+        const double rl =
+            classic->x[SPURDYN_VAR_LENGTH] / (prev_classic[SPURDYN_TF_LENGTH_MM] * 1e-3);
+        if (warm && isfinite(ra) && ra > 0)
+            d->x[SPURDYN_VAR_AMOUNT] *= ra;
+        if (warm && isfinite(rl) && rl > 0)
+            d->x[SPURDYN_VAR_LENGTH] *= rl;
+        start[cond][1] = *classic;
+        start[cond][1].x[SPURDYN_VAR_X1] = d->x[SPURDYN_VAR_X1];
+        start[cond][1].x[SPURDYN_VAR_X2] = d->x[SPURDYN_VAR_X2];
+        start[cond][1].x[SPURDYN_VAR_TOLERANCE] = d->x[SPURDYN_VAR_TOLERANCE];
+        start[cond][1].type = d->type;
+        start[cond][1].shape = d->shape;
+    }
+    if (!warm)
+        return spurdyn_optimizer_run_many(o, nc, (const int[]){0, 1}, res, cst);
+    /* the basin check: a quarter of the global stage's budget */
+    const int check = p->global_evaluations / 4 > 1 ? p->global_evaluations / 4 : 1;
+    for (int cond = 0; cond < nc; cond++) {
+        bool full;
+        cst[cond] = spurdyn_optimizer_run_warm(o, cond, start[cond], 2, check, &res[cond], &full);
+        if (cst[cond] == SPURDYN_ERR_NOMEM || cst[cond] == SPURDYN_ERR_INVALID_ARG)
+            return cst[cond];
+    }
+    return SPURDYN_OK;
+}
+
 spurdyn_status spurdyn_point_optimise(const spurdyn_study_config *c, double *rec,
                                       const volatile sig_atomic_t *stop, spurdyn_diagnostic *why)
+{
+    return spurdyn_point_optimise_from(c, NULL, NULL, rec, stop, why);
+}
+
+spurdyn_status spurdyn_point_optimise_from(const spurdyn_study_config *c, const double *previous,
+                                           spurdyn_case_pool *pool, double *rec,
+                                           const volatile sig_atomic_t *stop,
+                                           spurdyn_diagnostic *why)
 {
     spurdyn_optim_params p = c->optim;
     if (p.threads == 0)
@@ -282,6 +363,7 @@ spurdyn_status spurdyn_point_optimise(const spurdyn_study_config *c, double *rec
     if (st)
         return st;
     spurdyn_optimizer_set_progress(o, poll_stop, (void *)stop);
+    spurdyn_optimizer_set_pool(o, pool);
     spurdyn_design ref[2];
     spurdyn_optimizer_references(o, &ref[0], &ref[1]);
     for (int i = 0; i < 2; i++)
@@ -289,7 +371,7 @@ spurdyn_status spurdyn_point_optimise(const spurdyn_study_config *c, double *rec
     const int nc = p.pitted ? 2 : 1;
     spurdyn_optim_result res[2];
     spurdyn_status cst[2];
-    st = spurdyn_optimizer_run_many(o, nc, (const int[]){0, 1}, res, cst);
+    st = cell_searches(o, &p, nc, previous, &ref[1], res, cst);
     for (int cond = 0; cond < nc && !st; cond++) {
         if ((st = cst[cond])) {
             spurdyn_diagnostic_set(why, st, "", "%s", res[cond].status);
