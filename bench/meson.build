@@ -27,6 +27,15 @@ benchmark('shooting', bench_shooting, timeout : 600)
 bench_batch = executable('bench_batch', 'bench_batch.c', dependencies : [spurdyn_dep, openmp_dep],
   include_directories : include_directories('../tests'))
 benchmark('batch', bench_batch, timeout : 600)
+# The fast defaults: a 10 x 10 design table, a 256-point sweep and a
+# 1000-draw tolerance study, before and now.
+if debian_python.found()
+  benchmark('tables', debian_python, args : [files('bench_table.py'), spurdyn_exe.full_path()],
+    depends : spurdyn_exe, timeout : 600)
+  benchmark('studies', debian_python,
+    args : [files('bench_studies.py'), spurdyn_exe.full_path()],
+    depends : spurdyn_exe, timeout : 600)
+endif
 # The Python package's overhead over the library (built with the package).
 if is_variable('spurdyn_py_ext')
   bench_designs = executable('bench_designs', 'bench_designs.c',
