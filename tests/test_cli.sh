@@ -148,6 +148,17 @@ check "optimise with bounds lower > upper (exit 2)" run 2 optimise --set optimis
 check "  names the bound" err_has "optimise.amount_min_um"
 check "optimise --out writes the report" run 0 optimise --out "$work/opt" --quiet --set optimise.global_evaluations=10 --set optimise.local_evaluations=5 --set optimise.pitted=false
 check "  results.md, designs.csv, history" bash -c "cd '$work/opt' && grep -q '| classic |' results.md && head -1 designs.csv | grep -q '^row,x1,x2,relief_amount_um' && test -s history.csv && test -s convergence.png"
+check "  history.csv: each evaluation's search and design; the healthy search's best is the healthy row" /usr/bin/python3 -c "
+import csv, json
+rows = list(csv.DictReader(open('$work/opt/history.csv')))
+d = json.load(open('$work/opt/optimise.json'))
+assert list(rows[0])[:7] == ['evaluation', 'search', 'x1', 'x2', 'relief_amount_um', 'relief_length_mm', 'tolerance_um'], list(rows[0])
+assert len(rows) == d['total_evaluations'] and {r['search'] for r in rows} == {'healthy tip linear'}
+best = min((r for r in rows if r['objective']), key=lambda r: float(r['objective']))
+h = d['healthy']
+assert float(best['objective']) == h['objective'], (best, h['objective'])
+assert float(best['relief_amount_um']) == h['design']['relief.amount_um']
+"
 
 # every study in studies/ runs with `spurdyn run`, at the reduced size its
 # "; reduced:" line gives (the full runs write results/)
@@ -201,5 +212,26 @@ for l in open('$work/int1/results.md'):
     assert '| 0 | 0 |' not in l, l"
 check "SIGTERM during bifurcation: exit 130, finished values saved" bash -c "$(declare -f interrupt); SPURDYN='$SPURDYN' work='$work' interrupt TERM '$work/int2' bifurcation --param operation.speed_rpm --from 10000 --to 20000 --steps 2000; test \$? -eq 130 && test -s '$work/int2/bifurcation.csv' && grep -q 'interrupted by SIGTERM' '$work/sigerr'"
 
+# progress: in a log file one line at a time (no carriage returns); on a
+# terminal one line redrawn in place, with the time left
+check "progress to a file: whole lines, the last one the total" bash -c "'$SPURDYN' tolerance --tolerances 5 --draws 600 --set errors.variation=0.5 --set tolerance.threads=1 --json > /dev/null 2> '$work/progress.txt' && ! grep -q \$'\\r' '$work/progress.txt' && grep -q '^spurdyn tolerance: 600 / 600 points, [0-9.]* s\$' '$work/progress.txt'"
+check "progress on a terminal: redrawn in place with the time left" /usr/bin/python3 -c "
+import os, pty
+pid, fd = pty.fork()
+if pid == 0:
+    os.execv('$SPURDYN', ['spurdyn', 'tolerance', '--tolerances', '5', '--draws', '3000',
+                          '--set', 'errors.variation=0.5', '--set', 'tolerance.threads=1', '--json'])
+out = b''
+while True:
+    try:
+        d = os.read(fd, 4096)
+    except OSError:
+        break
+    if not d:
+        break
+    out += d
+os.waitpid(pid, 0)
+assert any(b'points, ' in l and b's left' in l for l in out.split(b'\r')), out[-400:]
+"
 echo "1..$n"
 [ "$failed" -eq 0 ]

@@ -156,6 +156,14 @@ check "  5 rows, traces.csv of 5 x 513 samples, a scatter" bash -c "test \$(wc -
 # ---- a design table ---------------------------------------------------------------
 check "a design table of 2 torques" run 0 table --quiet --set sweep.axis1=operation.torque_Nm --set sweep.values1=60,120 --set optimise.global_evaluations=8 --set optimise.local_evaluations=6 --set optimise.pitted=false --out "$work/tab"
 check "  table.md with the optimum (linear, as optimise.relief_shapes says) beside the baseline and the classic rule" bash -c "grep -q '| tip linear |' '$work/tab/table.md' && grep -q '| operation.torque_Nm | best relief | x1 | amount \[um\] | length \[mm\] | objective | baseline | classic |' '$work/tab/table.md' && test \$(grep -c '^| 60 \|^| 120 ' '$work/tab/table.md') -eq 2"
+check "  table.csv names each design's relief type and shape in words" /usr/bin/python3 -c "
+import csv
+rows = list(csv.DictReader(open('$work/tab/table.csv')))
+types = [r[k] for r in rows for k in r if k.endswith('_relief_type')]
+shapes = [r[k] for r in rows for k in r if k.endswith('_relief_shape')]
+assert types and set(types) <= {'none', 'tip', 'root', 'tip+root', ''}, set(types)
+assert 'tip' in types and set(shapes) <= {'linear', 'parabolic', ''}, set(shapes)
+"
 check "  the optimum is no worse than the classic rule it starts from" python3 -c "
 import json; j = json.load(open('$work/tab/table.json'))
 for p in j['points']:

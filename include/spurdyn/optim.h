@@ -219,6 +219,10 @@ spurdyn_status spurdyn_optimizer_run_warm(spurdyn_optimizer *o, int condition,
  * best feasible so far. Returns the count; arrays owned by the optimizer. */
 long spurdyn_optimizer_history(const spurdyn_optimizer *o, const double **objective,
                                const double **best);
+/* The same history's designs and the condition of the search that
+ * evaluated each (0 healthy, 1 pitted, 2 the worse of both). */
+long spurdyn_optimizer_history_designs(const spurdyn_optimizer *o, const spurdyn_design **designs,
+                                       const int **conditions);
 
 /* ---- the optimisation as the optimise command reports it ------------------ */
 
@@ -260,6 +264,8 @@ typedef struct spurdyn_optim_outcome {
     bool interrupted;   /* the searches were stopped and report their best so far */
     long history;       /* evaluations in the convergence history */
     const double *history_objective, *history_best; /* owned by the optimizer */
+    const spurdyn_design *history_design;           /* each evaluation's design */
+    const int *history_condition;                   /* and its search's condition */
 } spurdyn_optim_outcome;
 
 /* Evaluates the references and runs the searches (healthy; with p->pitted

@@ -177,7 +177,7 @@ const cli_command cli_command_poincare = {
 
 typedef struct progress_state {
     int done[2], total;
-    bool quiet;
+    cli_progress line;
 } progress_state;
 
 static int progress(void *ctx, const spurdyn_progress *pr)
@@ -191,10 +191,8 @@ static int progress(void *ctx, const spurdyn_progress *pr)
     {
         p->done[0]++;
         sum = p->done[0];
-        if (!p->quiet && (sum % 10 == 0 || sum == p->total))
-            fprintf(stderr, "\rspurdyn bifurcation: %d / %d values", sum, p->total);
-        if (!p->quiet && sum == p->total)
-            fprintf(stderr, "\n");
+        cli_progress_line(&p->line, sum == p->total, sum, p->total,
+                          "spurdyn bifurcation: %d / %d values", sum, p->total);
     }
     return 0;
 }
@@ -438,7 +436,8 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
                                .param = bc->param,
                                .transient = B.transient,
                                .npoints = B.npoints};
-    progress_state ps = {.total = B.steps * ((B.dirs & 1) + (B.dirs >> 1)), .quiet = opt->quiet};
+    progress_state ps = {.total = B.steps * ((B.dirs & 1) + (B.dirs >> 1))};
+    cli_progress_start(&ps.line, opt->quiet);
     spurdyn_status st[2] = {SPURDYN_OK, SPURDYN_OK};
     /* the two directions are independent sweeps: one thread each */
 #pragma omp parallel for num_threads(2) schedule(static, 1)
@@ -446,6 +445,7 @@ static int run_bifurcation(const cli_options *opt, spurdyn_study *study)
         if (B.dirs & (1 << k))
             st[k] = spurdyn_sweep_run(&spec, B.si[k], B.steps, B.dte[k], B.rate[k], B.rms[k],
                                       B.loss[k], progress, &ps);
+    cli_progress_end(&ps.line);
     if (st[0] || st[1]) {
         fprintf(stderr, "spurdyn: error: the sweep failed: %s\n",
                 spurdyn_status_message(st[0] ? st[0] : st[1]));

@@ -9,8 +9,7 @@
 #include "spurdyn/output.h"
 
 typedef struct progress_ctx {
-    bool quiet;
-    double last;
+    cli_progress line;
     const char *unit;
 } progress_ctx;
 
@@ -19,18 +18,14 @@ static int progress(void *ctx, const spurdyn_progress *pr)
     progress_ctx *p = ctx;
     if (cli_interrupted)
         return 1;
-    if (p->quiet || pr->elapsed_s - p->last < 0.5)
-        return 0;
-    p->last = pr->elapsed_s;
-    const double best = pr->best;
     static const char *stage[3] = {"healthy", "pitted", "robust"};
     char b[48];
-    if (isfinite(best))
-        snprintf(b, sizeof b, "best %.6g %s", best, p->unit);
+    if (isfinite(pr->best))
+        snprintf(b, sizeof b, "best %.6g %s", pr->best, p->unit);
     else
         snprintf(b, sizeof b, "none feasible yet");
-    fprintf(stderr, "\rspurdyn optimise [%s]: %ld evaluations, %s, %.1f s   ", stage[pr->condition],
-            pr->done, b, pr->elapsed_s);
+    cli_progress_line(&p->line, false, 0, 0, "spurdyn optimise [%s]: %ld evaluations, %s",
+                      stage[pr->condition], pr->done, b);
     return 0;
 }
 
@@ -40,13 +35,13 @@ static int stage_outputs(spurdyn_output *out, const void *ctx)
 }
 
 /* Why the exit status is 3: said even when quiet. */
-static void say_infeasible(const cli_options *opt, const spurdyn_optim_outcome *R)
+static void say_infeasible(const spurdyn_optim_outcome *R)
 {
     for (int i = SPURDYN_ROW_HEALTHY; i < SPURDYN_NROWS && !R->interrupted; i++) {
         const spurdyn_optim_row *r = &R->rows[i];
         if (r->present && !r->evaluated)
-            fprintf(stderr, "%sspurdyn optimise: no feasible design in the %s search: %s\n",
-                    opt->quiet ? "" : "\n", spurdyn_optim_row_name((spurdyn_optim_row_kind)i),
+            fprintf(stderr, "spurdyn optimise: no feasible design in the %s search: %s\n",
+                    spurdyn_optim_row_name((spurdyn_optim_row_kind)i),
                     r->reasons[0] ? r->reasons : r->status);
     }
 }
@@ -71,8 +66,8 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
         cli_design_free(&d);
         return rc;
     }
-    progress_ctx pc = {
-        .quiet = opt->quiet, .unit = spurdyn_objective_unit(p->objective), .last = -1};
+    progress_ctx pc = {.unit = spurdyn_objective_unit(p->objective)};
+    cli_progress_start(&pc.line, opt->quiet);
     spurdyn_optimizer_set_progress(o, progress, &pc);
     if ((st = spurdyn_optimizer_optimise(o, &R))) { /* out of memory: nothing to report */
         rc = cli_fail(opt, study, st, &diag);
@@ -80,9 +75,8 @@ static int run_optimise(const cli_options *opt, spurdyn_study *study)
         cli_design_free(&d);
         return rc;
     }
-    say_infeasible(opt, &R);
-    if (!opt->quiet)
-        fprintf(stderr, "\n");
+    cli_progress_line(&pc.line, true, 0, 0, "spurdyn optimise: %ld evaluations", R.history);
+    say_infeasible(&R);
     if (opt->out_dir)
         rc = cli_write_outputs(opt, study, stage_outputs, &rep);
     if (!rc && R.interrupted)

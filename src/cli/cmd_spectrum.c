@@ -21,7 +21,7 @@ static int compute(const cli_options *opt, spurdyn_study *study, spec_run *s)
     spurdyn_diagnostic why;
     spurdyn_diagnostic_clear(&why);
     spurdyn_status st = spurdyn_spectrum_analyse(&s->d.cfg, &s->d.m, &s->a, &why);
-    if (st == SPURDYN_ERR_INTERRUPTED)
+    if (st == SPURDYN_ERR_INTERRUPTED || cli_interrupted) /* (a signal during the analysis too) */
         return cli_stopped(opt);
     if (st == SPURDYN_ERR_NOMEM)
         return cli_fail(opt, study, st, &why);

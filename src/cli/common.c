@@ -5,6 +5,8 @@
 #include <fcntl.h>
 #include <jansson.h>
 #include <math.h>
+#include <omp.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -371,6 +373,50 @@ int cli_print_json(json_t *j)
         j ? json_dumps(j, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(17)) : NULL;
     json_decref(j);
     return cli_print_text(text);
+}
+
+void cli_progress_start(cli_progress *p, bool quiet)
+{
+    *p = (cli_progress){.quiet = quiet, .tty = isatty(STDERR_FILENO) == 1, .t0 = omp_get_wtime()};
+    p->last = p->t0; /* the first line after one interval: its time left means something */
+}
+
+double cli_progress_elapsed(const cli_progress *p)
+{
+    return omp_get_wtime() - p->t0;
+}
+
+void cli_progress_line(cli_progress *p, bool final, long done, long total, const char *fmt, ...)
+{
+    const double t = omp_get_wtime();
+    if (p->quiet || (!final && t - p->last < (p->tty ? 0.5 : 10.0)))
+        return;
+    p->last = t;
+    char line[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    const double el = t - p->t0;
+    char left[64] = "";
+    if (total > 0 && done > 0 && done < total)
+        snprintf(left, sizeof left, ", about %.0f s left",
+                 el / (double)done * (double)(total - done));
+    if (p->tty) {
+        fprintf(stderr, "\r%s, %.1f s%s   ", line, el, left);
+        p->open = true;
+        if (final)
+            cli_progress_end(p);
+    } else {
+        fprintf(stderr, "%s, %.1f s%s\n", line, el, left);
+    }
+}
+
+void cli_progress_end(cli_progress *p)
+{
+    if (p->open)
+        fputc('\n', stderr);
+    p->open = false;
 }
 
 int cli_print_text(char *text)

@@ -95,6 +95,24 @@ int cli_stopped(const cli_options *opt);
 int cli_fail(const cli_options *opt, const spurdyn_study *study, spurdyn_status st,
              const spurdyn_diagnostic *diag);
 
+/* Progress of a long run on stderr: on a terminal one line redrawn in
+ * place at most twice a second; otherwise (a log file, a batch job) a new
+ * line at most every 10 s, so that logs stay readable. */
+typedef struct cli_progress {
+    bool quiet, tty, open; /* open: a redrawn line is on the terminal */
+    double t0, last;       /* start and last line [s] */
+} cli_progress;
+
+void cli_progress_start(cli_progress *p, bool quiet);
+/* Seconds since the start. */
+double cli_progress_elapsed(const cli_progress *p);
+/* The line (printf format, no newline) if it is due or final; done of
+ * total (total 0: not known) adds the time left. */
+void cli_progress_line(cli_progress *p, bool final, long done, long total, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+/* Ends a redrawn line before other output. */
+void cli_progress_end(cli_progress *p);
+
 /* Prints a report's text on stdout and frees it; EXIT_RUNTIME for none
  * (NULL: out of memory). */
 int cli_print_text(char *text);

@@ -195,18 +195,11 @@ typedef struct run_ctx {
     FILE *journal;
     bool journal_failed;
     long finished, total_todo;
-    double t0, last;
+    cli_progress progress;
     bool quiet;
     long *mine; /* points this rank computed */
     long nmine;
 } run_ctx;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static spurdyn_status eval_point(void *ctx, long point, double *rec)
 {
@@ -237,19 +230,14 @@ static void on_done(void *ctx, long point, const double *rec, spurdyn_status st)
             fflush(r->journal) || ferror(r->journal))
             r->journal_failed = true;
     }
-    double t = now();
-    if (!r->quiet && (t - r->last > 0.5 || r->finished == r->total_todo)) {
-        r->last = t;
-        double el = t - r->t0,
-               left = el / (double)r->finished * (double)(r->total_todo - r->finished);
-        fprintf(stderr, "\rspurdyn %s: %ld / %ld points", p->what, p->resumed + r->finished,
-                p->npoints);
-        if (mpi_size > 1)
-            fprintf(stderr, " on rank %d of %d", mpi_rank, mpi_size);
-        if (p->resumed)
-            fprintf(stderr, " (%ld from the journal)", p->resumed);
-        fprintf(stderr, ", %.1f s, about %.0f s left   ", el, left);
-    }
+    char ranks[48] = "", resumed[48] = "";
+    if (mpi_size > 1)
+        snprintf(ranks, sizeof ranks, " on rank %d of %d", mpi_rank, mpi_size);
+    if (p->resumed)
+        snprintf(resumed, sizeof resumed, " (%ld from the journal)", p->resumed);
+    cli_progress_line(&r->progress, r->finished == r->total_todo, r->finished, r->total_todo,
+                      "spurdyn %s: %ld / %ld points%s%s", p->what, p->resumed + r->finished,
+                      p->npoints, ranks, resumed);
 }
 
 #ifdef SPURDYN_HAVE_MPI
@@ -434,8 +422,7 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
     if (!r.quiet && p->resumed)
         fprintf(stderr, "spurdyn %s: resuming: %ld of %ld points are in the journal\n", p->what,
                 p->resumed, p->npoints);
-    r.t0 = now();
-    r.last = r.t0;
+    cli_progress_start(&r.progress, r.quiet);
     spurdyn_status st =
         p->table ? spurdyn_table_run(p->ctx, p->table, skip, p->records, on_done, &r, p->threads,
                                      &cli_interrupted)
@@ -444,8 +431,7 @@ int cli_points_run(const cli_options *opt, const spurdyn_study *study, const cha
                                          on_done, &r, p->threads, &cli_interrupted)
             : spurdyn_points_run(p->npoints, skip, p->record_len, eval_point, on_done, &r,
                                  p->threads, &cli_interrupted);
-    if (!r.quiet && r.finished)
-        fprintf(stderr, "\n");
+    cli_progress_end(&r.progress);
     if (r.journal && (fclose(r.journal) || r.journal_failed)) {
         fprintf(stderr, "spurdyn: error: writing the journal %s failed\n", path);
         rc = EXIT_RUNTIME;

@@ -31,7 +31,9 @@ struct spurdyn_optimizer {
     long evaluations; /* distinct evaluations (cache misses) */
     long hist_n, hist_cap;
     double *hist_obj, *hist_best;
-    long progress_n;     /* evaluations reported so far */
+    spurdyn_design *hist_design; /* each evaluation's design */
+    int *hist_cond;              /* and its search's condition */
+    long progress_n;             /* evaluations reported so far */
     double cond_best[3]; /* the best feasible objective of each condition's current search */
     bool twins;          /* the searches under way include the worse of both */
     spurdyn_progress_fn progress;
@@ -77,7 +79,8 @@ void optim_tally_text(const reason_tally *t, long failed, long evals, char *out,
 typedef struct search_run {
     struct search_ctx *s;
     nlopt_opt running;
-    double *obj; /* objectives in evaluation order, NaN where infeasible */
+    double *obj;         /* objectives in evaluation order, NaN where infeasible */
+    spurdyn_design *des; /* the designs evaluated, in the same order */
     long n, cap;
     spurdyn_design best;
     spurdyn_eval best_eval;

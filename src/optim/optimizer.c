@@ -30,7 +30,9 @@ spurdyn_status spurdyn_optimizer_create(const spurdyn_case *base, const spurdyn_
     o->hist_cap = 1024;
     o->hist_obj = malloc(sizeof(double) * (size_t)o->hist_cap);
     o->hist_best = malloc(sizeof(double) * (size_t)o->hist_cap);
-    if (!o->cache || !o->hist_obj || !o->hist_best) {
+    o->hist_design = malloc(sizeof *o->hist_design * (size_t)o->hist_cap);
+    o->hist_cond = malloc(sizeof *o->hist_cond * (size_t)o->hist_cap);
+    if (!o->cache || !o->hist_obj || !o->hist_best || !o->hist_design || !o->hist_cond) {
         spurdyn_optimizer_destroy(o);
         return SPURDYN_ERR_NOMEM;
     }
@@ -89,6 +91,8 @@ void spurdyn_optimizer_destroy(spurdyn_optimizer *o)
     free(o->cache);
     free(o->hist_obj);
     free(o->hist_best);
+    free(o->hist_design);
+    free(o->hist_cond);
     free(o);
 }
 
@@ -124,5 +128,15 @@ long spurdyn_optimizer_history(const spurdyn_optimizer *o, const double **object
         *objective = o->hist_obj;
     if (best)
         *best = o->hist_best;
+    return o->hist_n;
+}
+
+long spurdyn_optimizer_history_designs(const spurdyn_optimizer *o, const spurdyn_design **designs,
+                                       const int **conditions)
+{
+    if (designs)
+        *designs = o->hist_design;
+    if (conditions)
+        *conditions = o->hist_cond;
     return o->hist_n;
 }

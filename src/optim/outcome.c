@@ -112,5 +112,6 @@ spurdyn_status spurdyn_optimizer_optimise(spurdyn_optimizer *o, spurdyn_optim_ou
     }
     cross_check(rows + SPURDYN_ROW_HEALTHY, out->conditions);
     out->history = spurdyn_optimizer_history(o, &out->history_objective, &out->history_best);
+    spurdyn_optimizer_history_designs(o, &out->history_design, &out->history_condition);
     return SPURDYN_OK;
 }

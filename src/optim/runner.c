@@ -196,7 +196,7 @@ static void free_plan(search_plan *pl)
 {
     for (int q = 0; q < pl->jobs.ns; q++)
         for (int k = 0; k < NRUNS; k++)
-            free(pl->s[q].run[k].obj);
+            free(pl->s[q].run[k].obj), free(pl->s[q].run[k].des);
     free(pl);
 }
 

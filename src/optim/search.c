@@ -59,7 +59,7 @@ void optim_to_design(const search_ctx *s, const double *u, spurdyn_design *d)
 }
 
 /* Appends an evaluation to the run's log and reports progress. */
-static void record(search_run *r, double value, bool feasible)
+static void record(search_run *r, const spurdyn_design *d, double value, bool feasible)
 {
     spurdyn_optimizer *o = r->s->o;
     const int c = r->s->cond;
@@ -68,13 +68,18 @@ static void record(search_run *r, double value, bool feasible)
         if (r->n == r->cap) {
             long cap = r->cap ? 2 * r->cap : 256;
             double *a = realloc(r->obj, sizeof(double) * (size_t)cap);
-            if (a) {
+            if (a)
                 r->obj = a;
+            spurdyn_design *b = realloc(r->des, sizeof *b * (size_t)cap);
+            if (b)
+                r->des = b;
+            if (a && b)
                 r->cap = cap;
-            }
         }
-        if (r->n < r->cap)
+        if (r->n < r->cap) {
+            r->des[r->n] = *d;
             r->obj[r->n++] = feasible ? value : (double)NAN;
+        }
         if (feasible && value < o->cond_best[c])
             o->cond_best[c] = value;
         o->progress_n++;
@@ -106,13 +111,21 @@ void optim_merge_history(spurdyn_optimizer *o, const search_ctx *searches, int n
                     double *b = realloc(o->hist_best, sizeof(double) * (size_t)cap);
                     if (b)
                         o->hist_best = b;
-                    if (!a || !b)
+                    spurdyn_design *d = realloc(o->hist_design, sizeof *d * (size_t)cap);
+                    if (d)
+                        o->hist_design = d;
+                    int *c = realloc(o->hist_cond, sizeof *c * (size_t)cap);
+                    if (c)
+                        o->hist_cond = c;
+                    if (!a || !b || !d || !c)
                         return;
                     o->hist_cap = cap;
                 }
                 const double v = r->obj[i];
                 if (!isnan(v) && v < best)
                     best = v;
+                o->hist_design[o->hist_n] = r->des[i];
+                o->hist_cond[o->hist_n] = searches[q].cond;
                 o->hist_obj[o->hist_n] = v;
                 o->hist_best[o->hist_n++] = best;
             }
@@ -177,7 +190,7 @@ void optim_condition_values(search_run *r, const spurdyn_design *d, int m, spurd
     search_ctx *s = r->s;
     optim_condition_evals(s, d, m, ev);
     for (int e = 0; e < m; e++) {
-        record(r, ev[e].objective, ev[e].feasible && isfinite(ev[e].objective));
+        record(r, &d[e], ev[e].objective, ev[e].feasible && isfinite(ev[e].objective));
 #pragma omp critical(spurdyn_search)
         {
             r->evals++;

@@ -228,22 +228,50 @@ static spurdyn_status designs_csv(spurdyn_output *o, const spurdyn_optim_outcome
     return spurdyn_output_csv(o, "designs.csv", 8, ch, csv, n);
 }
 
+/* history.csv: every evaluation, the search that made it (condition,
+ * relief type and shape), its design and objective, the best so far. */
+static char *history_csv(const spurdyn_optim_outcome *R)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    static const char *const conds[3] = {"healthy", "pitted", "robust"};
+    fputs("evaluation,search,x1,x2,relief_amount_um,relief_length_mm,tolerance_um,objective,"
+          "best_so_far\n",
+          f);
+    for (long i = 0; i < R->history; i++) {
+        const spurdyn_design *d = &R->history_design[i];
+        const int c = R->history_condition[i];
+        static const char *const kinds[] = {"none", "tip", "root", "tip+root"};
+        fprintf(f, "%ld,%s %s %s", i + 1, c >= 0 && c <= 2 ? conds[c] : "?",
+                d->type >= 0 && d->type <= 3 ? kinds[d->type] : "?", shape_name(d));
+        const double x[5] = {d->x[SPURDYN_VAR_X1], d->x[SPURDYN_VAR_X2],
+                             d->x[SPURDYN_VAR_AMOUNT] * 1e6, d->x[SPURDYN_VAR_LENGTH] * 1e3,
+                             d->x[SPURDYN_VAR_TOLERANCE] * 1e6};
+        for (int k = 0; k < 5; k++)
+            report_csv_number(f, x[k]);
+        report_csv_number(f, R->history_objective[i]);
+        report_csv_number(f, R->history_best[i]);
+        fputc('\n', f);
+    }
+    return report_close(f, &buf);
+}
+
 /* history.csv and the convergence figure. */
 static spurdyn_status history(spurdyn_output *o, const spurdyn_optimise_report *rep)
 {
     const spurdyn_optim_outcome *R = rep->outcome;
     const long nh = R->history;
     const size_t n = (size_t)(nh > 0 ? nh : 1);
-    double *rows = malloc(sizeof(double) * n * 3), *ev = malloc(sizeof(double) * n);
+    double *ev = malloc(sizeof(double) * n);
+    char *csv = history_csv(R);
     spurdyn_status st = SPURDYN_ERR_NOMEM;
-    if (!rows || !ev)
+    if (!ev || !csv)
         goto done;
-    for (long i = 0; i < nh; i++) {
-        rows[3 * i] = ev[i] = (double)(i + 1);
-        rows[3 * i + 1] = R->history_objective[i];
-        rows[3 * i + 2] = R->history_best[i];
-    }
-    static const char *hh[] = {"evaluation", "objective", "best_so_far"};
+    for (long i = 0; i < nh; i++)
+        ev[i] = (double)(i + 1);
     spurdyn_figure f = {.name = "convergence", .npanels = 1};
     f.panel[0] = (spurdyn_plot_panel){
         .title = "optimisation history (healthy, pitted, robust searches in turn)",
@@ -252,11 +280,11 @@ static spurdyn_status history(spurdyn_output *o, const spurdyn_optimise_report *
         .nseries = 2,
         .series = {{ev, R->history_objective, (size_t)nh, "objective", 1},
                    {ev, R->history_best, (size_t)nh, "best so far", 0}}};
-    st = spurdyn_output_csv(o, "history.csv", 3, hh, rows, (size_t)nh);
+    st = spurdyn_output_text(o, "history.csv", csv);
     if (!st && nh > 0)
         st = spurdyn_output_figure(o, &f);
 done:
-    free(rows);
+    free(csv);
     free(ev);
     return st;
 }

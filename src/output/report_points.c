@@ -306,8 +306,18 @@ static char *points_csv(const spurdyn_points_report *r)
         fprintf(f, "%ld", i);
         for (int a = 0; a < spurdyn_plan_axes(r->plan); a++)
             fprintf(f, ",%s", spurdyn_plan_value(r->plan, i, a));
-        for (size_t k = 0; k < nv; k++)
-            report_csv_number(f, record_of(r, i)[k]);
+        const double *v = record_of(r, i);
+        for (size_t k = 0; k < nv; k++) {
+            const int field = r->table ? (int)(k % SPURDYN_TF_COUNT) : -1;
+            /* a table's relief type and shape as words, none where the row has no design */
+            if (field == SPURDYN_TF_TYPE || field == SPURDYN_TF_SHAPE)
+                fprintf(f, ",%s",
+                        isnan(v[k])                ? ""
+                        : field == SPURDYN_TF_TYPE ? type_name(v[k])
+                                                   : shape_name(v[k]));
+            else
+                report_csv_number(f, v[k]);
+        }
         fprintf(f, ",%s\n", spurdyn_point_status_word(r->status[i]));
     }
     return report_close(f, &buf);
