@@ -9,7 +9,7 @@
  * Each line is the best of REPS runs in one process (ratios, not absolute
  * times, are the point on a shared machine); every batch result is
  * checked equal to the scalar one. Prints a table; with the argument
- * "default", of the default settings only. */
+ * "default" or "shooting", of those settings only. */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -60,7 +60,11 @@ static double rate(const family *f, const spurdyn_sim_settings *s, int lanes, in
 
 int main(int argc, char **argv)
 {
-    const bool default_only = argc > 1 && strcmp(argv[1], "default") == 0;
+    /* "default" or "shooting": that variant alone */
+    const int only = argc < 2                           ? -1
+                     : strcmp(argv[1], "default") == 0  ? 0
+                     : strcmp(argv[1], "shooting") == 0 ? 2
+                                                        : -1;
     static family f;
     for (int i = 0; i < N; i++) {
         char amount[64];
@@ -81,8 +85,9 @@ int main(int argc, char **argv)
     printf("%-40s %-8s %7s %7s %12s %9s %s\n", "settings", "kernel", "lanes", "threads",
            "designs/s", "vs scalar", "results");
     static spurdyn_sim_result ref[N], res[N];
-    const size_t nvariants = default_only ? 1 : sizeof variants / sizeof variants[0];
-    for (size_t v = 0; v < nvariants; v++) {
+    for (size_t v = 0; v < sizeof variants / sizeof variants[0]; v++) {
+        if (only >= 0 && (int)v != only)
+            continue;
         spurdyn_sim_settings s = f.d[0].c.sim;
         s.one_period_window = variants[v].one_period;
         s.shooting = variants[v].shooting;

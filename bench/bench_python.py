@@ -6,8 +6,9 @@
    (bench_designs), and one spurdyn.simulate_many over them (one thread)
    against spurdyn_case_run_many in the same groups of 16. Every Python run
    resolves and builds each design from its study, as the C loop does.
-2. bench_batch's own family (256 designs, tip relief 0 .. 18.9 um, default
-   settings): spurdyn.simulate_many on one thread against bench_batch's
+2. bench_batch's own family (256 designs, tip relief 0 .. 18.9 um, the
+   default settings: shooting and the one-period window): spurdyn.simulate_many
+   on one thread against bench_batch's
    designs per second with the same lanes on one thread (bench_batch steps
    models it built beforehand; simulate_many resolves and builds them too).
 
@@ -34,11 +35,11 @@ def run(*args):
 
 
 def batch_rates(text):
-    """bench_batch's designs/s for the default settings on 1 thread, by lanes
-    (the lanes this machine runs; lines whose results differ from the
-    scalar path's are left out)."""
+    """bench_batch's designs/s with the library's default settings (shooting
+    and the one-period window) on 1 thread, by lanes (the lanes this machine
+    runs; lines whose results differ from the scalar path's are left out)."""
     rates = {}
-    for m in re.finditer(r"^default.*?\s(\d+)\s+(\d+)\s+(\d+)\s+[\d.]+x = scalar$", text, re.M):
+    for m in re.finditer(r"^shooting.*?\s(\d+)\s+(\d+)\s+(\d+)\s+[\d.]+x = scalar$", text, re.M):
         if m[2] == "1":
             rates[int(m[1])] = float(m[3])
     return rates
@@ -61,7 +62,7 @@ for _ in range(ROUNDS):
         t2 = time.perf_counter()
         best["py_loop"] = min(best["py_loop"], 1e3 * (t1 - t0) / N)
         best["py_many"] = min(best["py_many"], 1e3 * (t2 - t1) / N)
-    rates = batch_rates(run(sys.argv[2], "default"))
+    rates = batch_rates(run(sys.argv[2], "shooting"))
     lanes = max(rates)  # the widest lanes this machine has
     best["c_batch"] = max(best["c_batch"], rates[lanes])
     for _ in range(5):

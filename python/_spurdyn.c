@@ -12,6 +12,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 #include <numpy/arrayobject.h>
 #pragma GCC diagnostic pop
+#include <jansson.h>
 #include <math.h>
 #include <omp.h>
 #include <pthread.h>
@@ -322,16 +323,73 @@ static int dispatch(worker *w)
     return 0;
 }
 
-/* Runs w->fn on a thread of its own with the interpreter lock released,
- * checking for signals every 20 ms; a signal's exception
- * (KeyboardInterrupt) raises w->stop, waits for the run to end and returns
- * -1 with it set. */
+/* ---- runs on the calling thread ------------------------------------------ */
+
+/* A run without a progress callback needs no Python while it runs: it runs
+ * on the calling thread with the interpreter lock released (handing it to
+ * another thread and back was measured to cost a tenth of a short
+ * simulation). On Python's main thread SIGINT and SIGTERM then go to a
+ * handler of the run's own, which raises the run's stop flag; after the run
+ * the signal is raised again under Python's handlers, so that Python acts
+ * on it as always (KeyboardInterrupt for Ctrl-C). Signals reach Python code
+ * on the main thread only, so elsewhere a run needs no handler. */
+static unsigned long main_thread;        /* PyThread_get_thread_ident of the main thread */
+static volatile sig_atomic_t *run_stop;  /* the inline run's stop flag */
+static volatile sig_atomic_t run_signal; /* the signal that came during it, or 0 */
+
+static void on_signal(int sig)
+{
+    run_signal = sig;
+    if (run_stop)
+        *run_stop = 1;
+}
+
+static int run_inline(worker *w)
+{
+    const bool main = PyThread_get_thread_ident() == main_thread;
+    struct sigaction ours = {.sa_handler = on_signal}, old_int, old_term;
+    sigemptyset(&ours.sa_mask);
+    bool caught = false;
+    if (main) {
+        run_signal = 0;
+        run_stop = &w->stop;
+        sigaction(SIGINT, NULL, &old_int);
+        sigaction(SIGTERM, NULL, &old_term);
+        /* a signal Python ignores stays ignored */
+        caught = old_int.sa_handler != SIG_IGN && old_term.sa_handler != SIG_IGN;
+        if (caught) {
+            sigaction(SIGINT, &ours, NULL);
+            sigaction(SIGTERM, &ours, NULL);
+        }
+    }
+    Py_BEGIN_ALLOW_THREADS;
+    w->fn(w);
+    Py_END_ALLOW_THREADS;
+    if (!caught)
+        return 0;
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+    run_stop = NULL;
+    if (!run_signal)
+        return 0;
+    raise(run_signal); /* now to Python's handler */
+    return PyErr_CheckSignals() < 0 ? -1 : 0;
+}
+
+/* Runs w->fn with the interpreter lock released: on the calling thread
+ * when it has no progress to report (run_inline), else on a thread of its
+ * own while this one checks for signals and calls the progress every
+ * 20 ms; a signal's exception (KeyboardInterrupt) or a progress callback's
+ * true raises w->stop, waits for the run to end and returns -1 (the
+ * callback: 0 with w->stop set). */
 static int run_released(worker *w)
 {
     w->done = 0;
     w->stop = 0;
     if (w->progress)
         w->progress->stop = &w->stop;
+    if (!w->progress || !w->progress->fn)
+        return run_inline(w);
     pthread_mutex_init(&w->lock, NULL);
     pthread_cond_init(&w->done_cv, NULL);
     if (dispatch(w)) {
@@ -454,22 +512,73 @@ static PyObject *record_dict(spurdyn_sim_record *rec)
 }
 #pragma GCC diagnostic pop
 
-/* The run's outcome: (summary JSON text, record dict or None), or NULL with
+/* A jansson value as Python objects: objects as dicts (in their order),
+ * arrays as lists, reals as floats (the same doubles the JSON text's 17
+ * digits give back), integers, strings, booleans and null. */
+static PyObject *py_of_json(const json_t *j)
+{
+    switch (json_typeof(j)) {
+    case JSON_OBJECT: {
+        PyObject *d = PyDict_New();
+        const char *key;
+        json_t *v;
+        json_object_foreach((json_t *)j, key, v)
+        {
+            PyObject *pv = d ? py_of_json(v) : NULL;
+            if (!pv || PyDict_SetItemString(d, key, pv) < 0)
+                Py_CLEAR(d);
+            Py_XDECREF(pv);
+            if (!d)
+                break;
+        }
+        return d;
+    }
+    case JSON_ARRAY: {
+        PyObject *l = PyList_New((Py_ssize_t)json_array_size(j));
+        for (size_t i = 0; l && i < json_array_size(j); i++) {
+            PyObject *pv = py_of_json(json_array_get(j, i));
+            if (!pv)
+                Py_CLEAR(l);
+            else
+                PyList_SET_ITEM(l, (Py_ssize_t)i, pv);
+        }
+        return l;
+    }
+    case JSON_STRING:
+        return PyUnicode_FromStringAndSize(json_string_value(j), (Py_ssize_t)json_string_length(j));
+    case JSON_INTEGER:
+        return PyLong_FromLongLong(json_integer_value(j));
+    case JSON_REAL:
+        return PyFloat_FromDouble(json_real_value(j));
+    case JSON_TRUE:
+        Py_RETURN_TRUE;
+    case JSON_FALSE:
+        Py_RETURN_FALSE;
+    default:
+        Py_RETURN_NONE;
+    }
+}
+
+/* The run's outcome: (summary as a dict, record dict or None), or NULL with
  * the error (a failed run raises RuntimeError with the reason). */
 static PyObject *sim_outcome(sim_job *j)
 {
     if (j->st == SPURDYN_ERR_GEOMETRY || j->st == SPURDYN_ERR_RANGE)
         return raise_study_error(j->st, &j->why);
+    if (j->st == SPURDYN_ERR_INTERRUPTED) { /* a signal whose Python handler did not raise */
+        PyErr_SetString(PyExc_KeyboardInterrupt, "the run was stopped by a signal");
+        return NULL;
+    }
     if (j->st) {
         PyErr_Format(PyExc_RuntimeError, "the simulation failed: %s",
                      j->why.message[0] ? j->why.message : spurdyn_status_message(j->st));
         return NULL;
     }
-    char *text = spurdyn_simulate_report_json(&j->cfg.base, &j->r);
-    if (!text)
+    json_t *report = spurdyn_simulate_report(&j->cfg.base, &j->r);
+    if (!report)
         return PyErr_NoMemory();
-    PyObject *summary = PyUnicode_FromString(text);
-    free(text);
+    PyObject *summary = py_of_json(report);
+    json_decref(report);
     PyObject *rec = j->record ? record_dict(&j->rec) : (Py_INCREF(Py_None), Py_None);
     if (!summary || !rec) {
         Py_XDECREF(summary);
@@ -1101,7 +1210,7 @@ done:
 
 static PyMethodDef module_methods[] = {
     {"simulate", py_simulate, METH_VARARGS,
-     "simulate(study, record=False): (summary JSON text, record arrays or None)"},
+     "simulate(study, record=False): (summary dict, record arrays or None)"},
     {"mesh", py_mesh, METH_VARARGS,
      "mesh(study): (summary JSON text, {ste_m, pair_stiffness_N_per_m, ste_revolution_m})"},
     {"modes", py_modes, METH_VARARGS, "modes(study): (summary JSON text, {frequency_hz, shape})"},
@@ -1115,7 +1224,7 @@ static PyMethodDef module_methods[] = {
     {"optimise", py_optimise, METH_VARARGS,
      "optimise(study, progress=None): (summary JSON text, {objective, best_so_far})"},
     {"simulate_many", py_simulate_many, METH_VARARGS,
-     "simulate_many(studies, lanes=0, threads=0): [(summary JSON text, None), ...]"},
+     "simulate_many(studies, lanes=0, threads=0): [(summary dict, None), ...]"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -1127,6 +1236,15 @@ PyMODINIT_FUNC PyInit__spurdyn(void);
 PyMODINIT_FUNC PyInit__spurdyn(void)
 {
     import_array();
+    PyObject *threading = PyImport_ImportModule("threading");
+    PyObject *mt = threading ? PyObject_CallMethod(threading, "main_thread", NULL) : NULL;
+    PyObject *ident = mt ? PyObject_GetAttrString(mt, "ident") : NULL;
+    main_thread = ident ? PyLong_AsUnsignedLong(ident) : 0;
+    Py_XDECREF(ident);
+    Py_XDECREF(mt);
+    Py_XDECREF(threading);
+    if (PyErr_Occurred())
+        return NULL;
     if (pthread_atfork(NULL, NULL, runners_forget))
         return PyErr_NoMemory();
     if (PyType_Ready(&StudyType) < 0)

@@ -7,7 +7,7 @@ if debian_py.found() and debian_py.get_variable('LDLIBRARY', '') != ''
     check : true).stdout().strip()
   spurdyn_py_ext = debian_py.extension_module('_spurdyn', '_spurdyn.c',
     include_directories : [inc, version_inc, include_directories(numpy_inc, is_system : true)],
-    dependencies : [debian_py.dependency(), spurdyn_shared_dep, openmp_dep],
+    dependencies : [debian_py.dependency(), spurdyn_shared_dep, openmp_dep, jansson_dep],
     install_rpath : get_option('prefix') / get_option('libdir'),
     install : true)
   debian_py.install_sources('spurdyn/__init__.py', subdir : 'spurdyn')

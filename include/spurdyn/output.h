@@ -104,6 +104,10 @@ spurdyn_status spurdyn_output_heatmap(spurdyn_output *o, const spurdyn_heatmap *
  * measures, steady state and solver (caller frees; NULL when out of
  * memory). */
 char *spurdyn_simulate_report_json(const spurdyn_case *c, const spurdyn_sim_result *r);
+/* The same as a jansson object (the caller releases it with json_decref;
+ * NULL when out of memory), for programs that read it without its text. */
+struct json_t;
+struct json_t *spurdyn_simulate_report(const spurdyn_case *c, const spurdyn_sim_result *r);
 
 /* ---- the quasi-static mesh of a case ------------------------------------ */
 

@@ -192,7 +192,7 @@ def simulate(study, record=False):
     series: t_s, accel_pinion_m_s2, accel_gear_m_s2, dte_m, dte_rate_m_s,
     force_N (float64) and contact_pairs (int32)."""
     summary, rec = _spurdyn.simulate(_study(study), bool(record))
-    return Result(json.loads(summary), rec)
+    return Result(summary, rec)
 
 
 def simulate_many(studies, lanes=0, threads=0):
@@ -200,7 +200,7 @@ def simulate_many(studies, lanes=0, threads=0):
     as many as pay; 1 the scalar path; 4 or 8) on threads (0: two); each
     Result equals simulate()'s for that study."""
     out = _spurdyn.simulate_many([_study(s) for s in studies], int(lanes), int(threads))
-    return [Result(json.loads(summary)) for summary, _ in out]
+    return [Result(summary) for summary, _ in out]
 
 
 def tolerance(study, progress=None):

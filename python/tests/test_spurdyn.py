@@ -162,6 +162,26 @@ def test_ctrl_c_stops_a_run_within_a_second():
     assert sent and stopped - sent[0] < 1.0
 
 
+def test_a_signal_during_a_run_reaches_the_python_handler():
+    # a run of many seconds; the SIGINT that stops it goes to the handler
+    # Python has for it once the run has stopped
+    study = spurdyn.Study(solver={"min_periods": 1000000, "max_mesh_periods": 100000000,
+                                  "shooting": False})
+    seen = []
+    old = signal.signal(signal.SIGINT, lambda sig, frame: seen.append(sig))
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    try:
+        timer.start()
+        start = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):  # the run did not finish: no result
+            spurdyn.simulate(study)
+        assert time.monotonic() - start < 1.5
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, old)
+    assert seen == [signal.SIGINT]
+
+
 def run_example(name):
     path = os.path.join(SOURCE, "python", "examples", name)
     return subprocess.run(["/usr/bin/python3", path], check=True, capture_output=True, text=True,

@@ -6,7 +6,7 @@
 #include "spurdyn/output.h"
 #include "spurdyn/version.h"
 
-char *spurdyn_simulate_report_json(const spurdyn_case *c, const spurdyn_sim_result *r)
+json_t *spurdyn_simulate_report(const spurdyn_case *c, const spurdyn_sim_result *r)
 {
     json_t *o = json_object();
     json_object_set_new(o, "command", json_string("simulate"));
@@ -76,5 +76,10 @@ char *spurdyn_simulate_report_json(const spurdyn_case *c, const spurdyn_sim_resu
         json_object_set_new(e, "separation_J", json_real(r->work[4]));
         json_object_set_new(o, "energy", e);
     }
-    return report_json_text(o);
+    return o;
+}
+
+char *spurdyn_simulate_report_json(const spurdyn_case *c, const spurdyn_sim_result *r)
+{
+    return report_json_text(spurdyn_simulate_report(c, r));
 }
