@@ -24,6 +24,8 @@ benchmark('tolerance', find_program('bash'),
 bench_shooting = executable('bench_shooting', 'bench_shooting.c', dependencies : [spurdyn_dep],
   include_directories : include_directories('../tests'))
 benchmark('shooting', bench_shooting, timeout : 600)
+bench_build = executable('bench_build', 'bench_build.c', dependencies : [spurdyn_dep])
+benchmark('build', bench_build, timeout : 300)
 bench_batch = executable('bench_batch', 'bench_batch.c', dependencies : [spurdyn_dep, openmp_dep],
   include_directories : include_directories('../tests'))
 benchmark('batch', bench_batch, timeout : 600)

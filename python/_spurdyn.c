@@ -1152,13 +1152,20 @@ typedef struct many_job {
 static void many_run(worker *w)
 {
     many_job *m = w->ctx;
-    enum { GROUP = 16 }; /* designs per batch: each thread's lanes take a group at a time */
     for (int i = 0; i < m->n; i++)
         m->cfg[i].base.sim.stop = &w->stop;
-    const int groups = (m->n + GROUP - 1) / GROUP;
-#pragma omp parallel for schedule(dynamic) num_threads(m->threads > 0 ? m->threads : 2)
+    /* designs per batch: each thread's lanes take a group at a time, two
+     * groups per thread at least; the designs of a group with one gear
+     * share its stiffness table (0.3 ms to build for case A, about as long
+     * as a design's steady state in the lanes), so groups are as large as
+     * that allows (16 .. 128) */
+    const int threads = m->threads > 0 ? m->threads : 2;
+    int group = (m->n + 2 * threads - 1) / (2 * threads);
+    group = group < 16 ? 16 : group > 128 ? 128 : group;
+    const int groups = (m->n + group - 1) / group;
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
     for (int g = 0; g < groups; g++) {
-        const int k = g * GROUP, n = m->n - k < GROUP ? m->n - k : GROUP;
+        const int k = g * group, n = m->n - k < group ? m->n - k : group;
         spurdyn_case_run_many(m->runs + k, n, m->lanes);
     }
 }

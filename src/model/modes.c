@@ -13,11 +13,23 @@ static void mesh_coupling(const spurdyn_model *m, double k, double c, double K[3
  * included) at the largest mesh stiffness of the cycle, the pulse pit's
  * frequency and decay, and the fastest relative change of a pair's
  * stiffness along the path, |dk/dt| / k. */
-spurdyn_status model_fastest_rate(const spurdyn_model *m, double k_max, double *out)
+/* The largest |lambda| of the first-order system of M, C, K: the same
+ * matrices give the same bits, so the last answer of this thread is kept
+ * (designs that differ only in their relief, as an optimiser's or a
+ * table's, share their linearisation; the eigen-solution was 60 % of a
+ * model's build then). */
+static spurdyn_status largest_eigenvalue(const double M[36], const double C[36], const double K[36],
+                                         double *rate_out)
 {
-    double M[36], C[36], K[36];
-    spurdyn_model_matrices(m, M, C, K);
-    mesh_coupling(m, k_max - m->k_mean, m->c_over_k * k_max - m->c_mesh, K, C);
+    static _Thread_local struct {
+        bool have;
+        double M[36], C[36], K[36], rate;
+    } last;
+    if (last.have && !memcmp(last.M, M, sizeof last.M) && !memcmp(last.C, C, sizeof last.C) &&
+        !memcmp(last.K, K, sizeof last.K)) {
+        *rate_out = last.rate;
+        return SPURDYN_OK;
+    }
     gsl_matrix *A = gsl_matrix_calloc(12, 12);
     gsl_vector_complex *ev = gsl_vector_complex_alloc(12);
     gsl_eigen_nonsymm_workspace *ws = gsl_eigen_nonsymm_alloc(12);
@@ -40,6 +52,24 @@ spurdyn_status model_fastest_rate(const spurdyn_model *m, double k_max, double *
     gsl_matrix_free(A);
     gsl_vector_complex_free(ev);
     gsl_eigen_nonsymm_free(ws);
+    if (!st) {
+        memcpy(last.M, M, sizeof last.M);
+        memcpy(last.C, C, sizeof last.C);
+        memcpy(last.K, K, sizeof last.K);
+        last.rate = rate;
+        last.have = true;
+    }
+    *rate_out = rate;
+    return st;
+}
+
+spurdyn_status model_fastest_rate(const spurdyn_model *m, double k_max, double *out)
+{
+    double M[36], C[36], K[36];
+    spurdyn_model_matrices(m, M, C, K);
+    mesh_coupling(m, k_max - m->k_mean, m->c_over_k * k_max - m->c_mesh, K, C);
+    double rate;
+    spurdyn_status st = largest_eigenvalue(M, C, K, &rate);
     if (m->pulse)
         rate = fmax(rate, hypot(m->pulse_wd, m->pulse_decay));
     if (m->kview.model == SPURDYN_STIFFNESS_ENERGY) {
