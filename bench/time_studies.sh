@@ -12,7 +12,7 @@ echo "| study | before [s] | after [s] | before / after |"
 echo "|---|---:|---:|---:|"
 for f in studies/*.ini; do
     n=$(basename "$f" .ini)
-    best_old=1e9 best_new=1e9
+    best_old=999999 best_new=999999
     for rep in 1 2; do
         for which in old new; do
             bin=$old

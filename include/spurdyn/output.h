@@ -83,13 +83,16 @@ typedef struct spurdyn_figure {
     spurdyn_plot_panel panel[SPURDYN_PLOT_MAX_PANELS];
 } spurdyn_figure;
 
-/* Draws the figure with PLplot into name.svg and name.png. */
+/* Stages name.svg and name.png of the figure (a copy of it is kept: the
+ * caller's arrays may go): PLplot draws every staged figure at the commit,
+ * all in one child process; a drawing that fails fails the commit, naming
+ * its file. */
 spurdyn_status spurdyn_output_figure(spurdyn_output *o, const spurdyn_figure *f);
 
 /* A heat map of z over an nx x ny grid (z[i * ny + j] at x[i], y[j]; x and
  * y ascending, spacing free: each cell reaches half-way to its
  * neighbours; NaN cells stay blank), with a colour bar labelled zlabel,
- * into name.svg and name.png. */
+ * into name.svg and name.png, staged and drawn at the commit as a figure. */
 typedef struct spurdyn_heatmap {
     const char *name, *title, *xlabel, *ylabel, *zlabel;
     size_t nx, ny;

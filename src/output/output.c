@@ -16,6 +16,14 @@
 #define MAX_FILES   64
 #define MAX_CREATED 16
 
+/* A figure to draw at the commit: its own copy of what it shows. */
+typedef void (*draw_fn)(const void *what, const char *device, const char *path);
+typedef struct pending_draw {
+    draw_fn draw;
+    void *what;        /* one block, freed with free() */
+    char file[2][112]; /* name.svg, name.png */
+} pending_draw;
+
 struct spurdyn_output {
     char dir[1024];
     char stage[1100];
@@ -27,7 +35,20 @@ struct spurdyn_output {
     int ncreated;
     char created[MAX_CREATED][1024];
     spurdyn_diagnostic error; /* why the last operation failed: key the file, and the reason */
+    pending_draw *pending;    /* the figures, drawn together at the commit */
+    int npending, cap_pending;
 };
+
+static void free_pending(spurdyn_output *o)
+{
+    for (int i = 0; i < o->npending; i++)
+        free(o->pending[i].what);
+    free(o->pending);
+    o->pending = NULL;
+    o->npending = o->cap_pending = 0;
+}
+
+static spurdyn_status draw_pending(spurdyn_output *o);
 
 /* Creates dir and its missing parents; each folder it created goes to
  * created[] (when given) */
@@ -151,6 +172,13 @@ static spurdyn_status add_file(spurdyn_output *o, const char *name)
  * a later rename fails, and deleted once all are in. */
 spurdyn_status spurdyn_output_commit(spurdyn_output *o, spurdyn_diagnostic *diag)
 {
+    if (draw_pending(o)) { /* the figures, in one child: its plotting library starts once */
+        if (diag)
+            *diag = o->error;
+        spurdyn_output_abort(o);
+        return SPURDYN_ERR_IO;
+    }
+    free_pending(o);
     char src[1300], dst[1200], old[1300];
     bool had[MAX_FILES] = {false};
     for (int i = 0; i < o->nfiles; i++) {
@@ -215,6 +243,7 @@ void spurdyn_output_abort(spurdyn_output *o)
 {
     if (!o)
         return;
+    free_pending(o);
     for (int i = 0; i < o->nfiles; i++)
         unlink(staged(o, o->files[i]));
     rmdir(o->stage);
@@ -442,43 +471,106 @@ static void draw_panel(const spurdyn_plot_panel *p)
     }
 }
 
-/* Draws into file `name` of the staging folder in a child process, so
- * that a plotting library that aborts, exits ("PLPLOT ERROR, IMMEDIATE
+/* Draws the pending figures into the staging folder in one child process,
+ * so that a plotting library that aborts, exits ("PLPLOT ERROR, IMMEDIATE
  * EXIT") or crashes (out of memory under a limit) ends only the child: the
  * output then fails with the reason and the numbers are not half written.
- * The child runs PLplot alone and leaves by _exit. */
-typedef void (*draw_fn)(const void *what, const char *device, const char *path);
-
-static spurdyn_status draw_in_child(spurdyn_output *o, const char *name, const char *device,
-                                    draw_fn draw, const void *what)
+ * One child for all of them: each child started the plotting library, its
+ * cairo driver and fonts afresh (0.14 s for a PNG here). The child runs
+ * PLplot alone and leaves by _exit: 0, or 1 + the file that came out empty
+ * (capped at 250). */
+static spurdyn_status draw_pending(spurdyn_output *o)
 {
-    spurdyn_status st = add_file(o, name);
-    if (st)
-        return st;
-    const char *path = staged(o, name);
+    if (o->npending == 0)
+        return SPURDYN_OK;
+    static const char *const devices[2] = {"svg", "pngcairo"};
     fflush(NULL); /* nothing buffered is written twice */
     const pid_t pid = fork();
     if (pid < 0)
-        return failed(o, "cannot start drawing", name);
+        return failed(o, "cannot start drawing", o->pending[0].file[0]);
     if (pid == 0) {
-        draw(what, device, path);
-        struct stat sb;
-        _exit(stat(path, &sb) == 0 && sb.st_size > 0 ? 0 : 3);
+        for (int i = 0; i < o->npending; i++)
+            for (int d = 0; d < 2; d++) {
+                const char *path = staged(o, o->pending[i].file[d]);
+                o->pending[i].draw(o->pending[i].what, devices[d], path);
+                struct stat sb;
+                if (stat(path, &sb) != 0 || sb.st_size == 0)
+                    _exit(1 + (2 * i + d < 250 ? 2 * i + d : 250));
+            }
+        _exit(0);
     }
     int ws;
     while (waitpid(pid, &ws, 0) < 0)
         if (errno != EINTR)
-            return failed(o, "lost the drawing of", name);
+            return failed(o, "lost the drawing of", o->pending[0].file[0]);
     if (WIFEXITED(ws) && WEXITSTATUS(ws) == 0)
         return SPURDYN_OK;
+    /* the file that failed: the one the child named, else the first */
+    const int k = WIFEXITED(ws) && WEXITSTATUS(ws) <= 250 ? WEXITSTATUS(ws) - 1 : 0;
+    const char *name = k < 2 * o->npending ? o->pending[k / 2].file[k % 2] : "a figure";
     if (WIFSIGNALED(ws))
         return spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_IO, name,
                                       "drawing %s/%s failed: the plotting library died of "
                                       "signal %d (%s)",
                                       o->dir, name, WTERMSIG(ws), strsignal(WTERMSIG(ws)));
-    return spurdyn_diagnostic_set(
-        &o->error, SPURDYN_ERR_IO, name, "drawing %s/%s failed: the plotting library %s", o->dir,
-        name, WEXITSTATUS(ws) == 3 ? "wrote no file" : "stopped with an error (see above)");
+    return spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_IO, name,
+                                  "drawing %s/%s failed: the plotting library wrote no file",
+                                  o->dir, name);
+}
+
+/* Stages name.svg and name.png, to be drawn at the commit from what (an
+ * owned block). */
+static spurdyn_status add_drawing(spurdyn_output *o, const char *name, draw_fn draw, void *what)
+{
+    pending_draw p = {.draw = draw, .what = what};
+    snprintf(p.file[0], sizeof p.file[0], "%s.svg", name);
+    snprintf(p.file[1], sizeof p.file[1], "%s.png", name);
+    spurdyn_status st = add_file(o, p.file[0]);
+    if (!st)
+        st = add_file(o, p.file[1]);
+    if (!st && o->npending == o->cap_pending) {
+        const int cap = o->cap_pending ? 2 * o->cap_pending : 8;
+        pending_draw *q = realloc(o->pending, sizeof *q * (size_t)cap);
+        if (!q)
+            st = spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_NOMEM, p.file[0],
+                                        "cannot stage %s: out of memory", p.file[0]);
+        else {
+            o->pending = q;
+            o->cap_pending = cap;
+        }
+    }
+    if (st) {
+        free(what);
+        return st;
+    }
+    o->pending[o->npending++] = p;
+    return SPURDYN_OK;
+}
+
+/* Bump allocation in one block: the copies a drawing keeps. */
+typedef struct arena {
+    char *p;
+    size_t used, size;
+} arena;
+
+static void *arena_take(arena *a, const void *src, size_t n)
+{
+    if (!src || !a->p)
+        return NULL;
+    void *dst = a->p + a->used;
+    memcpy(dst, src, n);
+    a->used += (n + 15) & ~(size_t)15;
+    return dst;
+}
+
+static size_t text_size(const char *t)
+{
+    return t ? ((strlen(t) + 1 + 15) & ~(size_t)15) : 0;
+}
+
+static const char *arena_text(arena *a, const char *t)
+{
+    return t ? arena_take(a, t, strlen(t) + 1) : NULL;
 }
 
 static void draw_figure(const void *what, const char *device, const char *path)
@@ -499,13 +591,36 @@ spurdyn_status spurdyn_output_figure(spurdyn_output *o, const spurdyn_figure *f)
 {
     if (!o || !f || f->npanels < 1 || f->npanels > SPURDYN_PLOT_MAX_PANELS)
         return SPURDYN_ERR_INVALID_ARG;
-    char svg[112], png[112];
-    snprintf(svg, sizeof svg, "%s.svg", f->name);
-    snprintf(png, sizeof png, "%s.png", f->name);
-    spurdyn_status st = draw_in_child(o, svg, "svg", draw_figure, f);
-    if (!st)
-        st = draw_in_child(o, png, "pngcairo", draw_figure, f);
-    return st;
+    /* the figure, its texts and its series in one block */
+    size_t size = (sizeof *f + 15) & ~(size_t)15;
+    for (int p = 0; p < f->npanels; p++) {
+        const spurdyn_plot_panel *pa = &f->panel[p];
+        size += text_size(pa->title) + text_size(pa->xlabel) + text_size(pa->ylabel);
+        for (int s = 0; s < pa->nseries; s++)
+            size += 2 * ((sizeof(double) * pa->series[s].n + 15) & ~(size_t)15) +
+                    text_size(pa->series[s].label);
+    }
+    arena a = {.p = malloc(size), .size = size};
+    if (!a.p)
+        return spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_NOMEM, f->name,
+                                      "cannot stage %s: out of memory", f->name);
+    spurdyn_figure *c = arena_take(&a, f, sizeof *f);
+    c->name = NULL;
+    for (int p = 0; p < f->npanels; p++) {
+        spurdyn_plot_panel *pa = &c->panel[p];
+        pa->title = arena_text(&a, pa->title);
+        pa->xlabel = arena_text(&a, pa->xlabel);
+        pa->ylabel = arena_text(&a, pa->ylabel);
+        for (int s = 0; s < pa->nseries; s++) {
+            spurdyn_plot_series *se = &pa->series[s];
+            se->x = arena_take(&a, se->x, sizeof(double) * se->n);
+            se->y = arena_take(&a, se->y, sizeof(double) * se->n);
+            se->label = arena_text(&a, se->label);
+            if (se->n && (!se->x || !se->y))
+                se->n = 0;
+        }
+    }
+    return add_drawing(o, f->name, draw_figure, a.p);
 }
 
 /* Cell edges half-way between ascending centres (a lone centre gets +-0.5). */
@@ -519,14 +634,14 @@ static void cell_edges(const double *c, size_t n, double *e)
 
 /* A heat map and its cell edges, for the drawing child. */
 typedef struct heatmap_draw {
-    const spurdyn_heatmap *h;
+    spurdyn_heatmap h;
     const double *ex, *ey;
 } heatmap_draw;
 
 static void draw_heatmap(const void *what, const char *device, const char *path)
 {
     const heatmap_draw *hd = what;
-    const spurdyn_heatmap *h = hd->h;
+    const spurdyn_heatmap *h = &hd->h;
     const double *ex = hd->ex, *ey = hd->ey;
     double zmin = INFINITY, zmax = -INFINITY;
     for (size_t i = 0; i < h->nx * h->ny; i++)
@@ -584,20 +699,30 @@ spurdyn_status spurdyn_output_heatmap(spurdyn_output *o, const spurdyn_heatmap *
 {
     if (!o || !h || !h->name || h->nx < 1 || h->ny < 1 || !h->x || !h->y || !h->z)
         return SPURDYN_ERR_INVALID_ARG;
-    double *ex = malloc(sizeof(double) * (h->nx + 1)), *ey = malloc(sizeof(double) * (h->ny + 1));
-    spurdyn_status st = SPURDYN_ERR_NOMEM;
-    if (ex && ey) {
-        cell_edges(h->x, h->nx, ex);
-        cell_edges(h->y, h->ny, ey);
-        const heatmap_draw hd = {h, ex, ey};
-        char svg[112], png[112];
-        snprintf(svg, sizeof svg, "%s.svg", h->name);
-        snprintf(png, sizeof png, "%s.png", h->name);
-        st = draw_in_child(o, svg, "svg", draw_heatmap, &hd);
-        if (!st)
-            st = draw_in_child(o, png, "pngcairo", draw_heatmap, &hd);
-    }
-    free(ex);
-    free(ey);
-    return st;
+    const size_t nx = h->nx, ny = h->ny;
+    const size_t size = ((sizeof(heatmap_draw) + 15) & ~(size_t)15) + 16 * 6 +
+                        sizeof(double) * (nx * ny + 2 * (nx + ny) + 2) + text_size(h->title) +
+                        text_size(h->xlabel) + text_size(h->ylabel) + text_size(h->zlabel);
+    arena a = {.p = malloc(size), .size = size};
+    if (!a.p)
+        return spurdyn_diagnostic_set(&o->error, SPURDYN_ERR_NOMEM, h->name,
+                                      "cannot stage %s: out of memory", h->name);
+    heatmap_draw *hd = arena_take(&a, &(heatmap_draw){.h = *h}, sizeof *hd);
+    hd->h.name = NULL;
+    hd->h.title = arena_text(&a, h->title);
+    hd->h.xlabel = arena_text(&a, h->xlabel);
+    hd->h.ylabel = arena_text(&a, h->ylabel);
+    hd->h.zlabel = arena_text(&a, h->zlabel);
+    hd->h.x = arena_take(&a, h->x, sizeof(double) * nx);
+    hd->h.y = arena_take(&a, h->y, sizeof(double) * ny);
+    hd->h.z = arena_take(&a, h->z, sizeof(double) * nx * ny);
+    double *ex = (double *)(a.p + a.used);
+    a.used += (sizeof(double) * (nx + 1) + 15) & ~(size_t)15;
+    double *ey = (double *)(a.p + a.used);
+    a.used += (sizeof(double) * (ny + 1) + 15) & ~(size_t)15;
+    cell_edges(h->x, nx, ex);
+    cell_edges(h->y, ny, ey);
+    hd->ex = ex;
+    hd->ey = ey;
+    return add_drawing(o, h->name, draw_heatmap, a.p);
 }
