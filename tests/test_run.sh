@@ -47,6 +47,14 @@ for k in names:
 for k in range(5):
     assert same(float(r['mesh_harmonic_%d' % (k + 1)]), s['mesh_harmonics'][k]), k
 \""
+check "  each point says whether the shooting's orbit gave it, as simulate's outcome does" /usr/bin/python3 -c "
+import csv, json
+rows = list(csv.DictReader(open('$work/results/sw/sweep.csv')))
+r = [x for x in rows if x['operation_speed_rpm'] == '1500' and x['relief_amount_um'] == '10'][0]
+s = json.load(open('$work/one.json'))
+assert r['shooting_accepted'] == ('1' if s['steady_state']['shooting']['outcome'] == 'accepted' else '0'), r
+assert {x['shooting_accepted'] for x in rows} <= {'0', '1'}
+"
 check "the sweep command is the same as run with kind = sweep" bash -c "'$SPURDYN' sweep '$work/sw.ini' --out '$work/sw2' --quiet && cmp '$work/results/sw/sweep.csv' '$work/sw2/sweep.csv'"
 check "sweep --json has one entry per point" bash -c "'$SPURDYN' sweep '$work/sw.ini' --json --quiet | python3 -c 'import json, sys; j = json.load(sys.stdin); assert len(j[\"points\"]) == 6'"
 

@@ -120,6 +120,8 @@ typedef enum spurdyn_metric {
     SPURDYN_M_PTP,       /* peak-to-peak pinion bearing acceleration (located) [m/s^2] */
     SPURDYN_M_KURTOSIS,  /* kurtosis of the pinion bearing acceleration over the record */
     SPURDYN_M_FM,        /* mesh frequency [Hz] */
+    SPURDYN_M_SHOT,      /* 1 the window starts on the orbit the shooting solved for, 0 the
+                            transient's state (it settled first, or the shooting fell back) */
     SPURDYN_M_COUNT
 } spurdyn_metric;
 

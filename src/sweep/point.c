@@ -33,6 +33,7 @@ static const char *const metric_names[SPURDYN_M_COUNT][3] = {
     {"pp_bearing_accel", "ptp_accel", "ptp_accel_pinion_m_s2"},
     {"kurtosis_bearing_accel", "kurtosis", "kurtosis_accel_pinion"},
     {"mesh_frequency_hz", "mesh_frequency", ""},
+    {"shooting_accepted", "", ""},
 };
 
 const char *spurdyn_metric_name(spurdyn_metric m)
@@ -143,6 +144,7 @@ static spurdyn_status point_record(const spurdyn_study_config *c,
     rec[SPURDYN_M_KD] = res.dynamic_factor;
     rec[SPURDYN_M_LOSS] = res.contact_loss_fraction;
     rec[SPURDYN_M_FM] = res.mesh_frequency_hz;
+    rec[SPURDYN_M_SHOT] = res.shooting == SPURDYN_SHOOTING_ACCEPTED;
     const size_t ns = r.n > 1 ? r.n - 1 : r.n; /* a whole number of periods */
     rec[SPURDYN_M_PTP] = res.ppaccel;
     spurdyn_indicators ind;
