@@ -212,6 +212,18 @@ for l in open('$work/int1/results.md'):
     assert '| 0 | 0 |' not in l, l"
 check "SIGTERM during bifurcation: exit 130, finished values saved" bash -c "$(declare -f interrupt); SPURDYN='$SPURDYN' work='$work' interrupt TERM '$work/int2' bifurcation --param operation.speed_rpm --from 10000 --to 20000 --steps 2000; test \$? -eq 130 && test -s '$work/int2/bifurcation.csv' && grep -q 'interrupted by SIGTERM' '$work/sigerr'"
 
+check "tolerance --out: draws.csv, a row per draw, whose means are the report's" bash -c "'$SPURDYN' tolerance --tolerances 5,10 --draws 4 --pitted --set errors.variation=0.5 --out '$work/tdraws' --quiet > /dev/null && /usr/bin/python3 -c \"
+import csv, json
+rows = list(csv.DictReader(open('$work/tdraws/draws.csv')))
+t = json.load(open('$work/tdraws/tolerance.json'))
+assert len(rows) == 2 * 2 * 4 and [r['errors_seed'] for r in rows[:4]] == ['1', '2', '3', '4']
+for lv in t['levels']:
+    for cond in ('healthy', 'pitted'):
+        v = [float(r['rms_bearing_accel']) for r in rows
+             if r['condition'] == cond and float(r['tolerance_um']) == lv['tolerance_um']]
+        want = lv[cond]['rms_bearing_accel']['mean']
+        assert len(v) == 4 and abs(sum(v) / 4 - want) <= 1e-12 * want, (cond, v, want)
+\""
 # progress: in a log file one line at a time (no carriage returns); on a
 # terminal one line redrawn in place, with the time left
 check "progress to a file: whole lines, the last one the total" bash -c "'$SPURDYN' tolerance --tolerances 5 --draws 600 --set errors.variation=0.5 --set tolerance.threads=1 --json > /dev/null 2> '$work/progress.txt' && ! grep -q \$'\\r' '$work/progress.txt' && grep -q '^spurdyn tolerance: 600 / 600 points, [0-9.]* s\$' '$work/progress.txt'"

@@ -167,14 +167,20 @@ typedef struct spurdyn_tolerance_report {
     const spurdyn_tolerance_config *cfg; /* levels, draws, quantile, target; pitted */
     const spurdyn_geometry *geometry;    /* the pinion's module and diameter: its classes */
     spurdyn_mc_stats stats[2][SPURDYN_TOLERANCE_MAX_LEVELS]; /* healthy, pitted */
+    /* every draw, or NULL: by condition, then level, then draw, each
+     * SPURDYN_MC_NMETRICS values and then 1 if it settled (0 if not); and
+     * each draw's status (a spurdyn_status or SPURDYN_POINT_NOT_RUN) */
+    const double *draws;
+    const int *draw_status;
 } spurdyn_tolerance_report;
 
 /* The report as JSON text or as the plain-text summary (caller frees). */
 char *spurdyn_tolerance_report_json(const spurdyn_tolerance_report *r);
 char *spurdyn_tolerance_report_text(const spurdyn_tolerance_report *r);
 
-/* Writes tolerance.csv, tolerance.json and (two levels or more) the
- * figure of the RMS against the tolerance. */
+/* Writes tolerance.csv, tolerance.json, draws.csv (a row per draw, when
+ * the report has them) and (two levels or more) the figure of the RMS
+ * against the tolerance. */
 spurdyn_status spurdyn_output_tolerance_report(spurdyn_output *o,
                                                const spurdyn_tolerance_report *r);
 

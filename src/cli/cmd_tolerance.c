@@ -126,10 +126,12 @@ static int run_tolerance(const cli_options *opt, spurdyn_study *study)
     rc = cli_points_run(opt, study, opt->out_dir, &pts, &root);
     if (!rc && root)
         rc = tol_stats(&pts, tcfg, conds, rep.stats);
-    free(pts.records);
-    free(pts.status);
+    rep.draws = pts.records;
+    rep.draw_status = pts.status;
     if (!rc && root)
         rc = tol_outputs(opt, study, &rep);
+    free(pts.records);
+    free(pts.status);
     cli_design_free(&d);
     return rc;
 }

@@ -1,6 +1,7 @@
 /* The reports of tolerance studies: JSON, CSV, the figure and the summary. */
 #include <jansson.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -140,6 +141,37 @@ char *spurdyn_tolerance_report_text(const spurdyn_tolerance_report *r)
     return report_close(f, &buf);
 }
 
+/* draws.csv: a row per draw, its condition, level, seed, metrics, whether
+ * it settled and its status. */
+static char *draws_csv(const spurdyn_tolerance_report *r)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    fputs("condition,tolerance_um,draw,errors_seed,rms_bearing_accel,ppdte_um,dynamic_factor,"
+          "mean_tooth_error_um,converged,status\n",
+          f);
+    const spurdyn_tolerance_config *c = r->cfg;
+    enum { RECORD = SPURDYN_MC_NMETRICS + 1 };
+    static const char *const cond[2] = {"healthy", "pitted"};
+    for (int k = 0; k < conditions(r); k++)
+        for (int i = 0; i < c->nlevels; i++)
+            for (int q = 0; q < c->draws; q++) {
+                const size_t pt =
+                    ((size_t)k * (size_t)c->nlevels + (size_t)i) * (size_t)c->draws + (size_t)q;
+                const double *v = r->draws + pt * RECORD;
+                fprintf(f, "%s,%.17g,%d,%llu", cond[k], c->levels_um[i], q,
+                        (unsigned long long)(r->base->errors.seed + (uint64_t)q));
+                for (int m = 0; m < SPURDYN_MC_NMETRICS; m++)
+                    report_csv_number(f, v[m]);
+                fprintf(f, ",%d,%s\n", v[SPURDYN_MC_NMETRICS] != 0.0,
+                        spurdyn_point_status_word(r->draw_status[pt]));
+            }
+    return report_close(f, &buf);
+}
+
 spurdyn_status spurdyn_output_tolerance_report(spurdyn_output *o, const spurdyn_tolerance_report *r)
 {
     enum { NCOL = 7 };
@@ -191,5 +223,10 @@ spurdyn_status spurdyn_output_tolerance_report(spurdyn_output *o, const spurdyn_
     if (!st)
         st = spurdyn_output_text(o, "tolerance.json", text);
     free(text);
+    if (!st && r->draws) {
+        char *d = draws_csv(r);
+        st = d ? spurdyn_output_text(o, "draws.csv", d) : SPURDYN_ERR_NOMEM;
+        free(d);
+    }
     return st;
 }
