@@ -20,6 +20,23 @@ typedef struct design {
     spurdyn_model *model;
 } design;
 
+/* The resolved study of case A with the overrides (NULL-terminated list of
+ * "section.key=value"); a bad one is said as a TAP comment. */
+static __attribute__((unused)) spurdyn_study_config design_config(const char *const *sets)
+{
+    spurdyn_study *s;
+    spurdyn_diagnostic d;
+    spurdyn_study_create(&s);
+    for (int i = 0; sets[i]; i++)
+        if (spurdyn_study_assign(s, sets[i], &d))
+            printf("# bad override %s: %s\n", sets[i], d.message);
+    spurdyn_study_config c;
+    if (spurdyn_study_resolve(s, &c, &d))
+        printf("# resolve failed: %s\n", d.message);
+    spurdyn_study_destroy(s);
+    return c;
+}
+
 /* NULL-terminated list of "section.key=value". Returns 0 on success. */
 static __attribute__((unused)) int design_make(design *d, const char *const *sets)
 {

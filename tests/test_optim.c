@@ -12,25 +12,10 @@
 #include "spurdyn/optim.h"
 #include "tap.h"
 
-static spurdyn_study_config study_case(const char *const *sets)
-{
-    spurdyn_study *s;
-    spurdyn_diagnostic d;
-    spurdyn_study_create(&s);
-    for (int i = 0; sets[i]; i++)
-        if (spurdyn_study_assign(s, sets[i], &d))
-            note("bad override %s: %s", sets[i], d.message);
-    spurdyn_study_config c;
-    if (spurdyn_study_resolve(s, &c, &d))
-        note("resolve failed: %s", d.message);
-    spurdyn_study_destroy(s);
-    return c;
-}
-
 static void brute_force_case_b(void)
 {
     /* one variable: the linear tip-relief amount of case B */
-    spurdyn_study_config c = study_case((const char *const[]){
+    spurdyn_study_config c = design_config((const char *const[]){
         "study.case=dias", "optimise.pitted=false", "optimise.amount_min_um=10",
         "optimise.amount_max_um=70", "optimise.global_evaluations=40",
         "optimise.local_evaluations=30", NULL});
@@ -104,7 +89,7 @@ static void form_b(void)
 {
     /* the largest tolerance whose mean RMS over 4 draws stays at 60 m/s^2,
      * with tip relief free */
-    spurdyn_study_config c = study_case((const char *const[]){
+    spurdyn_study_config c = design_config((const char *const[]){
         "optimise.form=max_tolerance", "optimise.vary_tolerance=true",
         "optimise.tolerance_max_um=20", "optimise.amount_min_um=8", "optimise.amount_max_um=20",
         "optimise.draw_statistic=mean", "optimise.draws=4", "errors.variation=1",
@@ -129,7 +114,7 @@ static void many(void)
 {
     const char *const sets[] = {"optimise.draw_statistic=mean", "optimise.draws=4",
                                 "errors.variation=1", "errors.profile_um=5", NULL};
-    spurdyn_study_config c = study_case(sets);
+    spurdyn_study_config c = design_config(sets);
     spurdyn_optimizer *a, *b;
     spurdyn_optimizer_create(&c.base, &c.optim, &a, NULL);
     spurdyn_optimizer_create(&c.base, &c.optim, &b, NULL);
@@ -156,7 +141,7 @@ static void many(void)
 
     spurdyn_optim_result r[2];
     for (int l = 0; l < 2; l++) {
-        spurdyn_study_config f = study_case((const char *const[]){
+        spurdyn_study_config f = design_config((const char *const[]){
             "optimise.form=max_tolerance", "optimise.vary_tolerance=true",
             "optimise.tolerance_max_um=20", "optimise.amount_min_um=8", "optimise.amount_max_um=20",
             "optimise.draw_statistic=mean", "optimise.draws=4", "errors.variation=1",
@@ -180,7 +165,7 @@ static void threads(void)
     for (int t = 0; t < 2; t++) {
         char th[32];
         snprintf(th, sizeof th, "optimise.threads=%d", t + 1);
-        spurdyn_study_config c = study_case((const char *const[]){
+        spurdyn_study_config c = design_config((const char *const[]){
             "optimise.draw_statistic=quantile", "optimise.draws=4", "errors.variation=1",
             "errors.profile_um=5", "optimise.pitted=false", "optimise.global_evaluations=20",
             "optimise.local_evaluations=10", th, NULL});
@@ -207,7 +192,7 @@ static void concurrent_searches(const int *cond)
     long nh[2];
     double *hist[2][2];
     for (int t = 0; t < 2; t++) {
-        spurdyn_study_config c = study_case(
+        spurdyn_study_config c = design_config(
             (const char *const[]){"optimise.vary_length=true", "optimise.length_max_mm=5.6",
                                   "optimise.global_evaluations=12", "optimise.local_evaluations=6",
                                   t ? "optimise.threads=2" : "optimise.threads=1", NULL});
@@ -251,7 +236,7 @@ static void direct_pairs(void)
     long nh[2];
     double *hist[2];
     for (int a = 0; a < 2; a++) {
-        spurdyn_study_config c = study_case(
+        spurdyn_study_config c = design_config(
             (const char *const[]){"optimise.vary_x1=true", "optimise.vary_length=true",
                                   "optimise.length_max_mm=5.6", "optimise.global_evaluations=40",
                                   "optimise.local_evaluations=6", "optimise.threads=1", NULL});
@@ -281,7 +266,7 @@ static void constraints(void)
 {
     /* x1 over a range whose ends violate the constraints (pointed tip,
      * contact ratio below the required 1.55) */
-    spurdyn_study_config c = study_case((const char *const[]){
+    spurdyn_study_config c = design_config((const char *const[]){
         "optimise.vary_x1=true", "optimise.x1_min=-0.5", "optimise.x1_max=1.2",
         "optimise.vary_amount=false", "relief.type=tip", "relief.amount_um=10",
         "optimise.min_contact_ratio=1.55", "optimise.pitted=false",
@@ -309,7 +294,7 @@ static void constraints(void)
 
 static double objective_at(const char *const *sets, double amount)
 {
-    spurdyn_study_config c = study_case(sets);
+    spurdyn_study_config c = design_config(sets);
     spurdyn_optimizer *o;
     spurdyn_optimizer_create(&c.base, &c.optim, &o, NULL);
     spurdyn_design d;
@@ -335,7 +320,7 @@ static void operating_points(void)
     is_rel(ab, (a + 3 * b) / 4, 1e-12,
            "two operating points (100 N m weight 1, 60 N m weight 3): the weighted mean");
     /* the vibration constraint: RMS over the limit is infeasible, the best obeys it */
-    spurdyn_study_config c = study_case((const char *const[]){
+    spurdyn_study_config c = design_config((const char *const[]){
         "optimise.objective=ppdte", "optimise.max_rms_accel=6", "optimise.pitted=false",
         "optimise.global_evaluations=30", "optimise.local_evaluations=20", NULL});
     spurdyn_optimizer *o;
@@ -459,14 +444,14 @@ static void *stack_run(void *arg)
 {
     stack_job *j = arg;
     spurdyn_study_config c =
-        j->formb ? study_case((const char *const[]){
+        j->formb ? design_config((const char *const[]){
                        "optimise.form=max_tolerance", "optimise.vary_tolerance=true",
                        "optimise.tolerance_max_um=20", "optimise.amount_min_um=8",
                        "optimise.amount_max_um=20", "optimise.draw_statistic=quantile",
                        "optimise.draws=4", "errors.variation=1", "optimise.target=60",
                        "optimise.pitted=false", "optimise.local_evaluations=6",
                        "optimise.threads=1", NULL})
-                 : study_case((const char *const[]){
+                 : design_config((const char *const[]){
                        "optimise.vary_length=true", "optimise.length_max_mm=5.6",
                        "optimise.global_evaluations=12", "optimise.local_evaluations=6",
                        "optimise.threads=1", NULL});
@@ -537,7 +522,7 @@ static int log_progress(void *ctx, const spurdyn_progress *p)
 
 static void progress_stops(void)
 {
-    spurdyn_study_config c = study_case(
+    spurdyn_study_config c = design_config(
         (const char *const[]){"optimise.pitted=false", "optimise.global_evaluations=40",
                               "optimise.local_evaluations=30", "optimise.threads=1", NULL});
     spurdyn_optimizer *o;

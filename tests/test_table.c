@@ -8,24 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "design.h"
 #include "spurdyn/optim.h"
 #include "spurdyn/sweep.h"
 #include "tap.h"
-
-static spurdyn_study_config study_of(const char *const *sets)
-{
-    spurdyn_study *s;
-    spurdyn_diagnostic d;
-    spurdyn_study_create(&s);
-    for (int i = 0; sets[i]; i++)
-        if (spurdyn_study_assign(s, sets[i], &d))
-            note("bad override %s: %s", sets[i], d.message);
-    spurdyn_study_config c;
-    if (spurdyn_study_resolve(s, &c, &d))
-        note("resolve failed: %s", d.message);
-    spurdyn_study_destroy(s);
-    return c;
-}
 
 /* Tip-relief amount and length, linear, healthy, as the design tables. */
 #define TABLE_SEARCH                                                                               \
@@ -49,7 +35,7 @@ static double relative(double a, double b)
 static void same_basin(void)
 {
     spurdyn_study_config c =
-        study_of((const char *const[]){TABLE_SEARCH, "optimise.vary_length=false", NULL});
+        design_config((const char *const[]){TABLE_SEARCH, "optimise.vary_length=false", NULL});
     spurdyn_optimizer *o;
     if (!ok(!spurdyn_optimizer_create(&c.base, &c.optim, &o, NULL), "an optimizer for case A"))
         return;
@@ -82,7 +68,7 @@ static void same_basin(void)
  * finds the cold search's optimum too. */
 static void other_basin(void)
 {
-    spurdyn_study_config c = study_of((const char *const[]){
+    spurdyn_study_config c = design_config((const char *const[]){
         TABLE_SEARCH, "optimise.length_max_mm=7", "gear.z1=25", "gear.module_mm=2.5", NULL});
     spurdyn_optimizer *o;
     if (!ok(!spurdyn_optimizer_create(&c.base, &c.optim, &o, NULL), "an optimizer for z1 25"))
@@ -175,7 +161,7 @@ static void pool_histories(void)
                                     "optimise.threads=1",
                                     torque,
                                     NULL};
-        alone[i] = (pooled){.c = study_of(sets)};
+        alone[i] = (pooled){.c = design_config(sets)};
         shared[i] = (pooled){.c = alone[i].c, .pool = pool};
         search(&alone[i]);
     }

@@ -34,6 +34,10 @@ typedef enum spurdyn_relief_shape {
     SPURDYN_RELIEF_PARABOLIC = 2, /* amount * x^2 */
 } spurdyn_relief_shape;
 
+/* "none", "tip", "root" or "tip+root", the study keys' word (NULL for no
+ * type). */
+const char *spurdyn_relief_type_name(spurdyn_relief_type t);
+
 typedef enum spurdyn_relief_gears {
     SPURDYN_RELIEF_BOTH = 3,
     SPURDYN_RELIEF_PINION = 1,

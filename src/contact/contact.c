@@ -6,6 +6,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+const char *spurdyn_relief_type_name(spurdyn_relief_type t)
+{
+    static const char *const names[] = {"none", "tip", "root", "tip+root"};
+    return t >= SPURDYN_RELIEF_NONE && t <= SPURDYN_RELIEF_TIP_ROOT ? names[t] : NULL;
+}
+
 struct spurdyn_contact {
     const spurdyn_mesh_table *table;
     spurdyn_relief_params relief;

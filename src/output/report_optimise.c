@@ -11,10 +11,11 @@
 #include "spurdyn/study.h"
 #include "spurdyn/version.h"
 
+/* The design's relief type: none without an amount. */
 static const char *type_name(const spurdyn_design *d)
 {
-    static const char *const n[] = {"none", "tip", "root", "tip+root"};
-    return d->x[SPURDYN_VAR_AMOUNT] > 0 && d->type >= 0 && d->type <= 3 ? n[d->type] : "none";
+    const char *t = spurdyn_relief_type_name(d->type);
+    return d->x[SPURDYN_VAR_AMOUNT] > 0 && t ? t : "none";
 }
 
 static const char *shape_name(const spurdyn_design *d)
@@ -244,9 +245,9 @@ static char *history_csv(const spurdyn_optim_outcome *R)
     for (long i = 0; i < R->history; i++) {
         const spurdyn_design *d = &R->history_design[i];
         const int c = R->history_condition[i];
-        static const char *const kinds[] = {"none", "tip", "root", "tip+root"};
-        fprintf(f, "%ld,%s %s %s", i + 1, c >= 0 && c <= 2 ? conds[c] : "?",
-                d->type >= 0 && d->type <= 3 ? kinds[d->type] : "?", shape_name(d));
+        const char *kind = spurdyn_relief_type_name(d->type);
+        fprintf(f, "%ld,%s %s %s", i + 1, c >= 0 && c <= 2 ? conds[c] : "?", kind ? kind : "?",
+                shape_name(d));
         const double x[5] = {d->x[SPURDYN_VAR_X1], d->x[SPURDYN_VAR_X2],
                              d->x[SPURDYN_VAR_AMOUNT] * 1e6, d->x[SPURDYN_VAR_LENGTH] * 1e3,
                              d->x[SPURDYN_VAR_TOLERANCE] * 1e6};

@@ -268,8 +268,8 @@ static const char *const row_names[SPURDYN_TROW_COUNT] = {"baseline", "classic",
 
 static const char *type_name(double t)
 {
-    static const char *n[] = {"none", "tip", "root", "tip+root"};
-    return t >= 0 && t <= 3 ? n[(int)t] : "?";
+    const char *n = t >= 0 && t <= 3 ? spurdyn_relief_type_name((spurdyn_relief_type)t) : NULL;
+    return n ? n : "?";
 }
 
 static const char *shape_name(double s)
