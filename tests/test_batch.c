@@ -7,11 +7,11 @@
  * (tip, root, both, parabolic, length), shift, speed (over the main
  * resonance), torque (contact loss, back-flank events), per-tooth profile
  * errors, pulse pits (pinion and gear, two sizes, with relief and errors),
- * and include designs the kernel cannot take (an area pit, eccentricity,
- * ISO stiffness), which run the scalar path inside the batch;
- * more designs than lanes, so lanes are refilled; recorded windows; and the
- * callers' groups (Monte Carlo draws, sweep points with spectra and traces)
- * against their one-at-a-time functions. */
+ * contact outside the path (with relief, errors, a pit and separations)
+ * in the same batches as the others, and include designs the kernel cannot take (an area pit,
+ * eccentricity, ISO stiffness), which run the scalar path inside the batch; more designs than
+ * lanes, so lanes are refilled; recorded windows; and the callers' groups (Monte Carlo draws, sweep
+ * points with spectra and traces) against their one-at-a-time functions. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,6 +46,12 @@ static const char *const *const designs[] = {
     SETS("errors.eccentricity1_um=5"),
     SETS("mesh.model=iso"),
     SETS("relief.type=tip", "relief.amount_um=10", "operation.torque_Nm=300"),
+    SETS("mesh.extended_contact=true"),
+    SETS("mesh.extended_contact=true", "relief.type=tip", "relief.amount_um=10",
+         "errors.profile_um=6", "errors.seed=11", "operation.speed_rpm=3000"),
+    SETS("mesh.extended_contact=true", "defect.enabled=true", "relief.type=tip+root",
+         "relief.amount_um=8", "relief.shape=parabolic", "operation.torque_Nm=20",
+         "operation.speed_rpm=20000"),
 };
 enum { ND = sizeof designs / sizeof designs[0] };
 

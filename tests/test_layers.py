@@ -47,6 +47,7 @@ SHARED_PRIVATE = {
 INTERNAL = {
     "tests/test_mesh.c": {"mesh_internal.h"},
     "tests/test_model.c": {"model/model_run.h"},
+    "tests/test_extended.c": {"model/model_run.h"},
     "bench/bench_sim.c": {"model/model_run.h"},
     "tests/test_optim.c": {"schedule.h", "ipopt_fd.h"},
     "tests/fuzz/fuzz_journal.c": {"journal_record.h"},

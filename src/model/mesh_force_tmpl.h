@@ -17,9 +17,13 @@
  *                   KRW0(s, j), KRW1(s, j)  relief amount x flank of branch E, A
  *                   KOFF(s, j)              profile error
  *                   KIN(s, j)               pair j in mesh (a KM)
+ *                   KJ0(s)                  the first slot that can be in mesh (int)
+ *                   KEXT(s)                 whether pairs touch outside the path
+ *                                           (an int: the same for every element)
  *                   KPULSE_AT(s, j)         the pulse pit acts on pair j (a KM)
  *   KPAIR(row, j, f) field f of pair j of a grid row: 0 k, 1 and 2 the relief
- *                   branch at E (value, slope), 3 and 4 at A
+ *                   branch at E (value, slope), 3 and 4 at A, 5 and 6 the
+ *                   tip-corner gap outside the path (value, slope; 0 on it)
  *   KPAIR_LOAD(row, j)  optional: a statement at the start of pair j's
  *                   terms that KPAIR may then read (a row made pair by pair)
  *   KEDOT_ADD       1 where a separation rate edot_add (eccentricity) adds to
@@ -77,8 +81,10 @@
  * k (g + c/k (delta_dot - e_dot)), the pulse pit's force pf added on its
  * pair (when pulse), taken where g > 0 and it is positive; then the back
  * flanks' where delta < -B (left out where no element is below: it would
- * add +0.0 to a force that is never -0.0). *contact (when not NULL): pairs
- * in drive contact, -1 on the back side. */
+ * add +0.0 to a force that is never -0.0), with the stiffness of the pairs
+ * on the path. With KEXT a pair outside the path adds its corner gap to
+ * its separation. *contact (when not NULL): pairs in drive contact, -1 on
+ * the back side. */
 static inline __attribute__((always_inline)) KT
 KFN(mesh_force)(const KC *c, const KS *s, const double *row, int npairs, KT delta, KT delta_dot,
                 bool pulse, KT pf, KT edot_add, KDETAIL *detail, KT *contact)
@@ -88,21 +94,28 @@ KFN(mesh_force)(const KC *c, const KS *s, const double *row, int npairs, KT delt
     const bool back_side = KANY(below);
     KT F = KSPLAT(0.0), ksum = KSPLAT(0.0), n = KSPLAT(0.0);
     KUNROLL
-    for (int j = 0; j < npairs; j++) {
+    for (int j = KJ0(s); j < npairs; j++) {
         KPAIR_LOAD(row, j);
         const KT k = KPAIR(row, j, 0), rw0 = KRW0(s, j), rw1 = KRW1(s, j);
-        const KT e = rw0 * KPAIR(row, j, 1) + rw1 * KPAIR(row, j, 3) + KOFF(s, j);
+        KT e = rw0 * KPAIR(row, j, 1) + rw1 * KPAIR(row, j, 3) + KOFF(s, j);
         KT edot = (rw0 * KPAIR(row, j, 2) + rw1 * KPAIR(row, j, 4)) * c->roll_speed;
         if (KEDOT_ADD)
             edot = edot + edot_add;
 #ifdef KEDOT_PAIR
         edot = edot + KEDOT_PAIR(s, j);
 #endif
-        const KT g = delta - e;
         const KM in = KIN(s, j);
+        KM on_path = in;
+        if (KEXT(s)) {
+            const KT gap = KPAIR(row, j, 5);
+            e = e + gap;
+            edot = edot + KPAIR(row, j, 6) * c->roll_speed;
+            on_path = in & (gap == 0.0);
+        }
+        const KT g = delta - e;
         KDETAIL_PAIR(detail, row, j, k, g, delta_dot - edot, edot);
         if (KCHEAP || back_side)
-            ksum += KSEL(in, k, KSPLAT(0.0));
+            ksum += KSEL(on_path, k, KSPLAT(0.0));
         const KM closed = in & (g > 0.0);
         if (!KMAYBE(closed))
             continue; /* apart: it adds nothing */
@@ -147,25 +160,54 @@ static inline __attribute__((always_inline)) void KFN(motion)(const KC *c, const
     dy[11] = (-F - c->cb1 * y[11] - c->kb1 * y[5]) * c->inv_m1;
 }
 
+/* A Chebyshev series (c_0 halved) at x in [-1, 1] by Clenshaw's recurrence. */
+static inline __attribute__((always_inline)) KT KFN(chebyshev)(const KT *c, KT x)
+{
+    KT b1 = KSPLAT(0.0), b2 = KSPLAT(0.0);
+    const KT x2 = x + x;
+    for (int k = SPURDYN_GAP_TERMS - 1; k >= 1; k--) {
+        const KT t = x2 * b1 - b2 + c[k];
+        b2 = b1;
+        b1 = t;
+    }
+    return x * b1 - b2 + c[0];
+}
+
+/* The tip-corner gap of a pair at roll (spurdyn_geometry_extended_separation
+ * as the model's series: d^2 P(d) at the distance d before A or after E,
+ * 0 on the path). */
+static inline __attribute__((always_inline)) KT KFN(corner_gap)(const KC *c, KT roll)
+{
+    const KT zero = KSPLAT(0.0);
+    const KT dA = KSEL(roll < c->path_A, c->path_A - roll, zero);
+    const KT dE = KSEL(roll > c->path_E, roll - c->path_E, zero);
+    return dA * dA * KFN(chebyshev)(c->gap_coef[0], dA * c->gap_scale_A - 1.0) +
+           dE * dE * KFN(chebyshev)(c->gap_coef[1], dE * c->gap_scale_E - 1.0);
+}
+
 /* The event functions at (t, y) in the segment, f = t / T_m - its cycle:
  * each pair's separation delta - e_j at its roll (e_j with the
- * eccentricity ecc), 1 in slots with no pair (never a crossing), then the
- * back flanks' delta + B in g[nslots]: where one changes sign the mesh
- * force jumps. */
+ * eccentricity ecc, and with KEXT the corner gap; the relief held at the
+ * path's ends), 1 in slots with no pair (never a crossing), then the back
+ * flanks' delta + B in g[nslots]: where one changes sign the mesh force
+ * jumps. */
 static inline __attribute__((always_inline)) void
 KFN(separations)(const KC *c, const KS *s, int npairs, int nslots, KT delta, KT f, KT ecc, KT *g)
 {
     const KM p2 = c->relief_power == 2.0;
     for (int j = 0; j < nslots; j++) {
-        if (j >= npairs) {
+        if (j >= npairs || j < KJ0(s)) {
             g[j] = KSPLAT(1.0);
             continue;
         }
-        const KT roll = c->roll_A + (f + j) * c->base_pitch;
-        const KT xE = (roll - c->relief_from_E) / c->relief_length;
-        const KT xA = (c->relief_to_A - roll) / c->relief_length;
+        const KT roll = c->slot_roll + (f + j) * c->base_pitch;
+        const KT held = KSEL(roll < c->path_A, c->path_A, KSEL(roll > c->path_E, c->path_E, roll));
+        const KT xE = (held - c->relief_from_E) / c->relief_length;
+        const KT xA = (c->relief_to_A - held) / c->relief_length;
         const KT bE = KSEL(p2, xE * xE, xE), bA = KSEL(p2, xA * xA, xA);
-        const KT gj = delta - (KRW0(s, j) * bE + KRW1(s, j) * bA + KOFF(s, j) + ecc);
+        KT gj = delta - (KRW0(s, j) * bE + KRW1(s, j) * bA + KOFF(s, j) + ecc);
+        if (KEXT(s))
+            gj = gj - KFN(corner_gap)(c, roll);
         g[j] = KSEL(KIN(s, j), gj, KSPLAT(1.0));
     }
     g[nslots] = delta + c->backlash;
@@ -187,6 +229,8 @@ KFN(separations)(const KC *c, const KS *s, int npairs, int nslots, KT delta, KT 
 #undef KRW1
 #undef KOFF
 #undef KIN
+#undef KJ0
+#undef KEXT
 #undef KPULSE_AT
 #undef KPAIR
 #undef KPAIR_LOAD

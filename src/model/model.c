@@ -1,5 +1,6 @@
 /* The six-degree-of-freedom nonlinear spur-gear model (docs/model.md):
  * building it, its segments and breakpoints, runs, events and outputs. */
+#include <gsl/gsl_chebyshev.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -78,6 +79,106 @@ static void add_break(spurdyn_model *m, double roll_offset)
     m->u_break[i] = f;
 }
 
+/* ---- extended contact ------------------------------------------------------ */
+
+/* The corner gap the series reproduces: d^2 P(d) up to this gap [m]. */
+#define GAP_FIT_MAX 300e-6
+/* A pair outside the path can touch while its corner gap is below this
+ * many single-pair static deflections (plus the largest profile error
+ * that closes it). */
+#define GAP_REACH_DEFLECTIONS 5.0
+
+typedef struct corner_side {
+    const spurdyn_geometry *g;
+    int side; /* 0 before A, 1 after E */
+} corner_side;
+
+/* The exact tip-corner gap at distance d outside the path. */
+static double corner_gap_exact(const corner_side *c, double d)
+{
+    const spurdyn_geometry *g = c->g;
+    return spurdyn_geometry_extended_separation(g, c->side ? g->roll_E + d : g->roll_A - d);
+}
+
+static double corner_gap_over_d2(double d, void *ctx)
+{
+    return corner_gap_exact(ctx, d) / (d * d);
+}
+
+/* The distance in (0, hi] at which the gap reaches `gap` (hi where it
+ * stays below), by bisection; the gap grows with d and is infinite where
+ * the corner is off the other flank. */
+static double corner_distance(const corner_side *c, double gap, double hi)
+{
+    if (corner_gap_exact(c, hi) <= gap)
+        return hi;
+    double lo = 0.0;
+    for (int i = 0; i < 60; i++) {
+        double mid = 0.5 * (lo + hi);
+        if (corner_gap_exact(c, mid) <= gap)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* Extended contact's setup: on each side the series of the corner gap
+ * over d^2 (Chebyshev, on the roll distance d where the gap stays below
+ * GAP_FIT_MAX and the corner on the other flank) and the reach. */
+static spurdyn_status extended_setup(spurdyn_model *m, const spurdyn_contact *contact,
+                                     spurdyn_diagnostic *diag)
+{
+    const spurdyn_geometry *g = &m->g;
+    double closing = 0.0; /* the largest profile error that closes a gap */
+    for (int i = 0; i < m->z1; i++)
+        closing = fmax(closing, -spurdyn_contact_tooth_error(contact, i));
+    const double cap =
+        GAP_REACH_DEFLECTIONS * spurdyn_single_pair_deflection(m->table, m->torque) + closing;
+    gsl_cheb_series *cs = gsl_cheb_alloc(SPURDYN_GAP_TERMS - 1);
+    gsl_cheb_series *dcs = gsl_cheb_alloc(SPURDYN_GAP_TERMS - 1);
+    if (!cs || !dcs) {
+        gsl_cheb_free(cs);
+        gsl_cheb_free(dcs);
+        return SPURDYN_ERR_NOMEM;
+    }
+    spurdyn_status st = SPURDYN_OK;
+    for (int side = 0; side < 2 && !st; side++) {
+        corner_side c = {g, side};
+        const double fit = corner_distance(&c, GAP_FIT_MAX, m->pb);
+        if (!(fit > 0.0)) {
+            st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNSUPPORTED, "mesh.extended_contact",
+                                        "the %s tip corner leaves the other flank at once",
+                                        side ? "pinion's" : "gear's");
+            break;
+        }
+        gsl_function F = {corner_gap_over_d2, &c};
+        gsl_cheb_init(cs, &F, 0.0, fit);
+        gsl_cheb_calc_deriv(dcs, cs);
+        const double *a = gsl_cheb_coeffs(cs), *da = gsl_cheb_coeffs(dcs);
+        for (int k = 0; k < SPURDYN_GAP_TERMS; k++) {
+            m->lane.gap_coef[side][k] = k ? a[k] : 0.5 * a[0];
+            m->gap_deriv[side][k] = k ? da[k] : 0.5 * da[0];
+        }
+        m->gap_scale[side] = 2.0 / fit;
+        m->reach[side] = corner_distance(&c, cap, fit);
+    }
+    gsl_cheb_free(cs);
+    gsl_cheb_free(dcs);
+    if (st)
+        return st;
+    m->lead = 1;
+    m->np = (int)floor((m->E + m->reach[1] - (m->A - m->pb)) / m->pb) + 1;
+    if (m->np > MAX_PAIRS)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNSUPPORTED, "mesh.extended_contact",
+                                      "with contact outside the path %d pairs can touch at "
+                                      "once, more than %d",
+                                      m->np, MAX_PAIRS);
+    add_break(m, m->A - m->reach[0]);
+    add_break(m, m->E + m->reach[1]);
+    return SPURDYN_OK;
+}
+
 spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
                                     const spurdyn_system_params *system,
                                     const spurdyn_defect_params *defect, double speed,
@@ -147,8 +248,14 @@ spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
     m->c_mesh = 2.0 * system->mesh_damping_ratio * sqrt(m->k_mean * m->m_e);
     m->c_over_k = m->c_mesh / m->k_mean;
 
-    /* Per-cycle breakpoints: pairs leaving at E, relief kinks, ISO steps. */
+    /* Per-cycle breakpoints: pairs leaving at E, relief kinks, ISO steps;
+     * with extended contact, where a pair comes within reach and leaves it. */
     add_break(m, m->E);
+    m->extended = spurdyn_mesh_table_extended(m->table);
+    if (m->extended && (st = extended_setup(m, contact, diag))) {
+        free(m);
+        return st;
+    }
     double kinks[4];
     int nk = spurdyn_contact_relief_kinks(contact, kinks);
     for (int i = 0; i < nk; i++)
@@ -233,6 +340,9 @@ spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
             m->pulse_force = kh_unit * defect->face_width * defect->pulse_height;
         }
     }
+#define LANE_VALUE(f, value) m->lane.f = (value);
+    SPURDYN_LANE_FIELDS(LANE_VALUE)
+#undef LANE_VALUE
     /* Static deflection at t = 0+. */
     double y[SPURDYN_STATE_DIM];
     spurdyn_model_static_state(m, 0.0, y);
@@ -243,13 +353,15 @@ spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_NUMERIC, "relief.amount",
                                       "no tooth pair can carry the load at t = 0");
     }
-    if ((st = model_fastest_rate(m, sum.max, &m->omega_max))) {
+    /* outside the path a pair can add its end's stiffness */
+    double k_max = sum.max, dk;
+    if (m->extended)
+        k_max += spurdyn_mesh_view_pair(&m->kview, m->A, &dk) +
+                 spurdyn_mesh_view_pair(&m->kview, m->E, &dk);
+    if ((st = model_fastest_rate(m, k_max, &m->omega_max))) {
         free(m);
         return st;
     }
-#define LANE_VALUE(f, value) m->lane.f = (value);
-    SPURDYN_LANE_FIELDS(LANE_VALUE)
-#undef LANE_VALUE
     *out = m;
     return SPURDYN_OK;
 }
@@ -300,29 +412,33 @@ void model_set_segment(spurdyn_model_run *run, double t_mid)
     double cyc = floor(x);
     double f = x - cyc;
     run->seg_cycle = (long)cyc;
+    /* the slots whose pair is on the path, or within reach of it */
+    const double s0 = m->lane.slot_roll, hi = m->E + m->reach[1];
     int n = 0;
-    while (n < m->np && m->A + (f + n) * m->pb <= m->E)
+    while (n < m->np && s0 + (f + n) * m->pb <= hi)
         n++;
     run->seg_pairs = n;
+    run->seg_first = m->extended && s0 + f * m->pb < m->A - m->reach[0];
     const int zdef = m->def.gear ? m->z2 : m->z1;
     const int def_tooth = m->def.tooth % zdef;
     for (int j = 0; j < n; j++) {
-        long cycle = run->seg_cycle - j;
+        long cycle = model_slot_tooth(run, j);
         run->seg_offset[j] = spurdyn_contact_tooth_error(m->contact, cycle);
         run->seg_kfactor[j] = 1.0;
         /* Piecewise-constant stiffness models step exactly at breakpoints:
-         * take the piece at the segment's midpoint, never a rounded side. */
+         * take the piece at the segment's midpoint, never a rounded side
+         * (outside the path: the end's). */
         double dk;
-        double s_mid = m->A + (f + j) * m->pb;
-        run->seg_kpiece[j] = spurdyn_mesh_view_pair(&m->kview, s_mid, &dk);
+        double s_mid = s0 + (f + j) * m->pb;
+        const double held = s_mid < m->A ? m->A : (s_mid > m->E ? m->E : s_mid);
+        run->seg_kpiece[j] = spurdyn_mesh_view_pair(&m->kview, held, &dk);
         /* Relief weights on this segment (decided at its midpoint, so a
          * stage on a kink never takes the wrong side). */
-        spurdyn_relief_view_weights(&m->rview, s_mid, run->seg_relief[j]);
+        spurdyn_relief_view_weights(&m->rview, held, run->seg_relief[j]);
         if (m->measured) /* likewise the measured curves' pieces */
-            spurdyn_contact_measured_pieces(m->contact, cycle, s_mid, run->seg_piece[j]);
+            spurdyn_contact_measured_pieces(m->contact, cycle, held, run->seg_piece[j]);
         if (m->area && defect_tooth(m, cycle) == def_tooth) {
-            double s = m->A + (f + j) * m->pb;
-            if (s >= m->pit_s0 && s < m->pit_s1)
+            if (s_mid >= m->pit_s0 && s_mid < m->pit_s1)
                 run->seg_kfactor[j] = m->area_factor;
         }
     }
@@ -335,8 +451,8 @@ void model_set_segment(spurdyn_model_run *run, double t_mid)
             run->seg_pulse = (long)k;
             /* the defective tooth entered at mesh count tooth + k z */
             long entered = (long)def_tooth + run->seg_pulse * zdef;
-            long slot = run->seg_cycle - entered;
-            run->seg_pulse_slot = (slot >= 0 && slot < n) ? (int)slot : -1;
+            long slot = run->seg_cycle - entered + m->lead;
+            run->seg_pulse_slot = (slot >= run->seg_first && slot < n) ? (int)slot : -1;
         }
     }
     run->seg_lo = prev_breakpoint(m, t_mid);
@@ -435,7 +551,7 @@ void spurdyn_model_run_init(spurdyn_model_run *run, const spurdyn_model *m, unsi
 static double mesh_energy(const mesh_eval *ev, double backlash)
 {
     double U = 0.0;
-    for (int j = 0; j < ev->n; j++)
+    for (int j = ev->first; j < ev->n; j++)
         if (ev->g[j] > 0.0)
             U += 0.5 * ev->k[j] * ev->g[j] * ev->g[j];
     if (ev->delta < -backlash)
@@ -464,6 +580,14 @@ static void segment(double ta, double tb, double *y, void *ctx)
         return;
     }
     model_set_segment(run, 0.5 * (ta + tb));
+}
+
+double spurdyn_model_corner_gap(const spurdyn_model *m, double roll, double *slope)
+{
+    double r[CACHE_STRIDE];
+    model_pair_row(m, roll, r);
+    *slope = r[7];
+    return r[6];
 }
 
 size_t spurdyn_model_cache_size(int steps_per_mesh)
@@ -505,12 +629,8 @@ void spurdyn_model_run_cache(spurdyn_model_run *run, int steps_per_mesh, double 
         /* the same arithmetic as the direct path at f = i / n */
         double f = (double)i / n;
         double *c = buf + (size_t)i * CACHE_STRIDE * MAX_PAIRS;
-        for (int j = 0; j < m->np; j++, c += CACHE_STRIDE) { /* slots beyond np are never read */
-            double s = m->A + (f + j) * m->pb;
-            s = s < m->A ? m->A : (s > m->E ? m->E : s);
-            c[0] = spurdyn_mesh_view_pair(&m->kview, s, &c[1]);
-            spurdyn_relief_view_branches(&m->rview, s, c + 2);
-        }
+        for (int j = 0; j < m->np; j++, c += CACHE_STRIDE) /* slots beyond np are never read */
+            model_pair_row(m, m->lane.slot_roll + (f + j) * m->pb, c);
     }
     run->cache_n = n;
     run->cache = buf;
@@ -542,6 +662,10 @@ bool spurdyn_model_same_grid(const spurdyn_model *a, const spurdyn_model *b)
     if (a == b)
         return true;
     const spurdyn_relief_view *ra = &a->rview, *rb = &b->rview;
+    if (a->extended != b->extended ||
+        (a->extended && (memcmp(a->lane.gap_coef, b->lane.gap_coef, sizeof a->lane.gap_coef) ||
+                         memcmp(a->gap_scale, b->gap_scale, sizeof a->gap_scale))))
+        return false;
     return a->np == b->np && same_bits(a->A, b->A) && same_bits(a->E, b->E) &&
            same_bits(a->pb, b->pb) && same_bits(ra->length, rb->length) &&
            same_bits(ra->roll_A, rb->roll_A) && same_bits(ra->roll_E, rb->roll_E) &&
@@ -607,11 +731,12 @@ static double quasi_static_deflection(const spurdyn_model *m, double t)
     mesh_eval ev;
     mesh_force(&run, t, y, &ev); /* delta = 0: gives k_j and g_j = -e_j */
     double k[MAX_PAIRS], e[MAX_PAIRS];
-    for (int j = 0; j < ev.n; j++) {
-        k[j] = ev.k[j];
-        e[j] = -ev.g[j];
+    const int n = ev.n - ev.first;
+    for (int j = 0; j < n; j++) {
+        k[j] = ev.k[ev.first + j];
+        e[j] = -ev.g[ev.first + j];
     }
-    return spurdyn_static_deflection(k, e, ev.n, m->torque / m->rb1);
+    return spurdyn_static_deflection(k, e, n, m->torque / m->rb1);
 }
 
 bool spurdyn_model_sample_sides(const spurdyn_model_run *run, double t, const double *y,

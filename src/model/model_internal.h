@@ -26,7 +26,15 @@ struct spurdyn_model {
     spurdyn_defect_params def;
     double Omega, Omega2, torque, load_torque;
     double rb1, rb2, pb, A, E;
-    int np, z1, z2;
+    int np, z1, z2; /* np: the most slots that can touch at once */
+    /* extended contact: pairs touch outside the path at their tip corners
+     * (spurdyn_geometry_extended_separation), within reach[] before A and
+     * after E; the slots then start one base pitch before A (lead = 1) */
+    bool extended;
+    int lead;
+    double reach[2];                        /* [m] */
+    double gap_scale[2];                    /* 2 / the series' length [1/m] */
+    double gap_deriv[2][SPURDYN_GAP_TERMS]; /* the series of dP/dd [1/m^3] */
     double c_t[2], c_b[2];
     double k_mean, c_mesh, c_over_k, m_e;
     double T_m, T_rev, inv_T_m;
@@ -60,6 +68,7 @@ int model_rhs_cached(double t, const double *y, double *dydt, void *ctx);
 spurdyn_status model_fastest_rate(const spurdyn_model *m, double k_max, double *out);
 
 typedef struct mesh_eval {
+    int first; /* the first slot that can touch (the segment's seg_first) */
     double delta, delta_dot;
     double F;      /* total mesh force */
     double F_back; /* back-side part */
@@ -104,54 +113,62 @@ typedef struct general_seg {
                                                     rate [m/s] per pair (with measured) */
 } general_seg;
 
-/* Fills the measured deviations' separation of the segment's pairs at f. */
+/* The tooth (mesh count) of slot j's pair in the run's segment. */
+static inline long model_slot_tooth(const spurdyn_model_run *run, int j)
+{
+    return run->seg_cycle - j + run->model->lead;
+}
+
+/* Fills the measured deviations' separation of the segment's pairs at f
+ * (held at the path's ends outside it). */
 static inline void general_measured(general_seg *s, int npairs)
 {
     const spurdyn_model *m = s->m;
-    for (int j = 0; j < npairs; j++) {
+    const spurdyn_model_lane *c = &m->lane;
+    for (int j = s->run->seg_first; j < npairs; j++) {
         double slope = 0.0;
-        const double roll = m->lane.roll_A + (s->f + j) * m->lane.base_pitch;
-        s->meas[j] = spurdyn_contact_measured_on(m->contact, s->run->seg_cycle - j, roll,
+        double roll = c->slot_roll + (s->f + j) * c->base_pitch;
+        roll = roll < c->path_A ? c->path_A : (roll > c->path_E ? c->path_E : roll);
+        s->meas[j] = spurdyn_contact_measured_on(m->contact, model_slot_tooth(s->run, j), roll,
                                                  s->run->seg_piece[j], &slope);
-        s->meas_dot[j] = slope * m->lane.roll_speed;
+        s->meas_dot[j] = slope * c->roll_speed;
     }
 }
 
-enum { GENERAL_FIELDS = 6 }; /* k, the relief branches at E and A, dk/ds */
+/* The grid cache's row of a pair at roll (model.c): k, dk/ds, the relief
+ * branches, the corner gap and its slope. */
+static inline void model_pair_row(const spurdyn_model *m, double roll, double r[CACHE_STRIDE]);
+
+/* k, the relief branches at E and A, the corner gap and its slope, dk/ds */
+enum { GENERAL_FIELDS = 8 };
 
 /* Pair j's row: stiffness (the pit's lost area applied), relief branches
- * (value and slope at E, at A) and the stiffness slope, from the grid
- * cache or the table. */
+ * (value and slope at E, at A), corner gap (value, slope) and the
+ * stiffness slope, from the grid cache or the table. */
 static inline __attribute__((always_inline)) void general_pair(const general_seg *s, int j,
                                                                double r[GENERAL_FIELDS])
 {
     const spurdyn_model_run *run = s->run;
     const spurdyn_model *m = s->m;
-    double dk, k, br[4];
-    if (s->cached) {
-        const double *cj = s->cached + CACHE_STRIDE * j;
-        k = cj[0];
-        dk = cj[1];
-        br[0] = cj[2];
-        br[1] = cj[3];
-        br[2] = cj[4];
-        br[3] = cj[5];
-    } else {
-        double roll = m->A + (s->f + j) * m->pb;
-        roll = roll < m->A ? m->A : (roll > m->E ? m->E : roll);
-        k = spurdyn_mesh_view_pair(&m->kview, roll, &dk);
-        spurdyn_relief_view_branches(&m->rview, roll, br);
-    }
+    double own[CACHE_STRIDE];
+    const double *cj = own;
+    if (s->cached)
+        cj = s->cached + CACHE_STRIDE * j;
+    else
+        model_pair_row(m, m->lane.slot_roll + (s->f + j) * m->pb, own);
+    double k = cj[0], dk = cj[1];
     if (m->kview.model != SPURDYN_STIFFNESS_ENERGY) {
         k = run->seg_kpiece[j];
         dk = 0.0;
     }
     r[0] = k * run->seg_kfactor[j];
-    r[1] = br[0];
-    r[2] = br[1];
-    r[3] = br[2];
-    r[4] = br[3];
-    r[5] = dk * run->seg_kfactor[j];
+    r[1] = cj[2];
+    r[2] = cj[3];
+    r[3] = cj[4];
+    r[4] = cj[5];
+    r[5] = cj[6];
+    r[6] = cj[7];
+    r[7] = dk * run->seg_kfactor[j];
 }
 
 /* The mesh force, written once for every path (mesh_force_tmpl.h): here
@@ -172,6 +189,8 @@ static inline __attribute__((always_inline)) void general_pair(const general_seg
 #define KOFF(s, j)       ((s)->run->seg_offset[j] + (s)->ecc + (s)->meas[j])
 #define KEDOT_PAIR(s, j) ((s)->meas_dot[j])
 #define KIN(s, j)        1
+#define KJ0(s)           ((s)->run->seg_first)
+#define KEXT(s)          ((s)->m->extended)
 #define KPULSE_AT(s, j)  ((j) == (s)->run->seg_pulse_slot)
 #define KPAIR_LOAD(row, j)                                                                         \
     double pair_[GENERAL_FIELDS];                                                                  \
@@ -183,7 +202,7 @@ static inline __attribute__((always_inline)) void general_pair(const general_seg
     do {                                                                                           \
         if (d) {                                                                                   \
             (d)->k[j_] = (k_);                                                                     \
-            (d)->kdot[j_] = pair_[5] * c->roll_speed;                                              \
+            (d)->kdot[j_] = pair_[7] * c->roll_speed;                                              \
             (d)->edot[j_] = (edot_);                                                               \
             (d)->g[j_] = (g_);                                                                     \
             (d)->gdot[j_] = (gdot_);                                                               \
@@ -213,6 +232,25 @@ static inline __attribute__((always_inline)) void general_pair(const general_seg
     } while (0)
 #include "mesh_force_tmpl.h"
 
+static inline void model_pair_row(const spurdyn_model *m, double roll, double r[CACHE_STRIDE])
+{
+    /* outside the path (extended contact): the end's stiffness and relief,
+     * held, and the corner gap d^2 P(d), whose slope is 2 d P + d^2 P' */
+    const double held = roll < m->A ? m->A : (roll > m->E ? m->E : roll);
+    r[0] = spurdyn_mesh_view_pair(&m->kview, held, &r[1]);
+    spurdyn_relief_view_branches(&m->rview, held, r + 2);
+    r[6] = r[7] = 0.0;
+    if (m->extended && held != roll) {
+        const int side = roll > m->E;
+        const double d = side ? roll - m->E : m->A - roll, x = d * m->gap_scale[side] - 1.0;
+        const double P = chebyshev_general(m->lane.gap_coef[side], x);
+        const double dP = chebyshev_general(m->gap_deriv[side], x); /* dP/dd */
+        r[1] = r[3] = r[5] = 0.0;
+        r[6] = corner_gap_general(&m->lane, roll);
+        r[7] = (2.0 * d * P + d * d * dP) * (side ? 1.0 : -1.0);
+    }
+}
+
 /* The mesh force at (t, y) in the run's segment, on the grid cache or off
  * it, with eccentricity, pit area and ISO or constant stiffness. With
  * detail, every pair's terms are kept for the energy quadratures and the
@@ -236,6 +274,7 @@ static inline __attribute__((always_inline)) void mesh_force_impl(const spurdyn_
     ev->F = ev->F_back = ev->F_pulse = 0.0;
     ev->ksum = ev->ksum_dot = 0.0;
     ev->n = run->seg_pairs;
+    ev->first = run->seg_first;
     const int slot = run->seg_pulse_slot;
     const double pulse_force = slot >= 0 ? pulse_force_at(m, run->seg_pulse, t) : 0.0;
     general_seg seg = {.run = run, .m = m, .f = f, .ecc = ecc}; /* meas zero */

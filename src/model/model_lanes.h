@@ -34,7 +34,12 @@
     X(mass1, m->sys.mass[1])                                                                       \
     X(torque, m->torque)                                                                           \
     X(load_torque, m->load_torque)                                                                 \
-    X(roll_A, m->A)                                                                                \
+    X(slot_roll, m->A - m->lead * m->pb) /* slot j's pair is at slot_roll + (f + j) p_b */         \
+    X(path_A, m->extended ? m->A : -(double)INFINITY) /* relief and stiffness are held outside */  \
+    X(path_E, m->extended ? m->E : (double)INFINITY)                                               \
+    X(gap_scale_A, m->gap_scale[0]) /* 2 / the corner gap fit's length [1/m] */                    \
+    X(gap_scale_E, m->gap_scale[1])                                                                \
+    X(extended, m->extended ? 1.0 : 0.0)                                                           \
     X(base_pitch, m->pb)                                                                           \
     X(relief_length, m->rview.length)                                                              \
     X(relief_from_E, m->rview.roll_E - m->rview.length)                                            \
@@ -44,9 +49,14 @@
 
 #define SPURDYN_LANE_DOUBLE(f, value) double f;
 
+/* Terms of the Chebyshev series of the corner gap over d^2 (d the roll
+ * distance outside the path) on each side, before A and after E. */
+#define SPURDYN_GAP_TERMS 10
+
 /* A design's constants for one lane, or for the scalar fast path. */
 typedef struct spurdyn_model_lane {
     SPURDYN_LANE_FIELDS(SPURDYN_LANE_DOUBLE)
+    double gap_coef[2][SPURDYN_GAP_TERMS]; /* c_0 / 2, c_1 .. c_9 (gsl_cheb) */
 } spurdyn_model_lane;
 
 struct spurdyn_model;

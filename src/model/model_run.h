@@ -34,8 +34,9 @@ typedef struct spurdyn_model_run {
     size_t dim;
     /* The current step part between breakpoints, set by the segment
      * callback so that every stage of a step sees the same pairs. */
-    long seg_cycle;          /* mesh count of the newest pair */
-    int seg_pairs;           /* slots 0 .. seg_pairs-1 are on the path of contact */
+    long seg_cycle;          /* mesh count of the newest pair on the path */
+    int seg_first;           /* slots seg_first .. seg_pairs-1 can touch: on the path of */
+    int seg_pairs;           /* contact, or with extended contact within reach of it */
     long seg_pulse;          /* the defect pulse under way, or -1 */
     int seg_pulse_slot;      /* the slot of the defective pair during the pulse, or -1 */
     double seg_offset[8];    /* per slot: the pair's profile error [m] */
@@ -49,7 +50,7 @@ typedef struct spurdyn_model_run {
      * every slot at the 2N + 1 half-step times of a mesh cycle, which is
      * where fixed-step RK4 aligned to the mesh period evaluates. */
     int cache_n;         /* 2N, or 0 without a cache */
-    const double *cache; /* (2N + 1) x 8 slots x 6 (k, dk, relief branches) */
+    const double *cache; /* (2N + 1) x 8 slots x 8 (k, dk, relief branches, corner gap) */
     const double *trig;  /* (2N + 1) x (cos, sin) of omega t on the grid, when omega is the
                             mesh frequency; else NULL */
 } spurdyn_model_run;
@@ -57,6 +58,11 @@ typedef struct spurdyn_model_run {
 void spurdyn_model_run_init(spurdyn_model_run *run, const spurdyn_model *m, unsigned aux,
                             double omega, int nharm, const double *harm);
 void spurdyn_model_system(spurdyn_model_run *run, spurdyn_ode_system *sys);
+
+/* The tip-corner gap the model uses at a roll outside the path of contact
+ * (the series of spurdyn_geometry_extended_separation; 0 on the path and
+ * without extended contact) [m], and its slope d/droll into *slope. */
+double spurdyn_model_corner_gap(const spurdyn_model *m, double roll, double *slope);
 
 /* Number of doubles a grid cache for steps_per_mesh needs. */
 size_t spurdyn_model_cache_size(int steps_per_mesh);
@@ -94,8 +100,9 @@ bool spurdyn_model_run_fast(const spurdyn_model_run *run);
 double spurdyn_model_pulse_force(const spurdyn_model *m, long pulse, double t);
 /* Row layout of the grid cache (spurdyn_model_run_cache): per row (2N + 1
  * rows) SPURDYN_CACHE_PAIRS slots of SPURDYN_CACHE_STRIDE values: k,
- * dk/ds, then the relief branches (value, slope at E; value, slope at A). */
-enum { SPURDYN_CACHE_PAIRS = 8, SPURDYN_CACHE_STRIDE = 6 };
+ * dk/ds, the relief branches (value, slope at E; value, slope at A), then
+ * the tip-corner gap and its slope (0 on the path of contact). */
+enum { SPURDYN_CACHE_PAIRS = 8, SPURDYN_CACHE_STRIDE = 8 };
 
 typedef struct spurdyn_model_output {
     double accel[2];  /* yddot_1, yddot_2 [m/s^2] */

@@ -22,6 +22,8 @@
 #define KRW1(s, j)      ((s)->seg_relief[j][1])
 #define KOFF(s, j)      ((s)->seg_offset[j])
 #define KIN(s, j)       1
+#define KJ0(s)          ((s)->seg_first)
+#define KEXT(s)         ((s)->model->extended)
 #define KPULSE_AT(s, j) ((j) == (s)->seg_pulse_slot)
 #define KPULSE_ADD(Fj, Fp, s, j, pulse, pf)                                                        \
     do {                                                                                           \
@@ -162,7 +164,7 @@ static __attribute__((noinline)) int rhs_general(spurdyn_model_run *run, double 
         /* W_in = W_diss + W_par + W_exc over a period (see docs/model.md). */
         double par = 0.0, exc = ev.F_pulse * ev.delta_dot;
         double sep = 0.0;
-        for (int j = 0; j < ev.n; j++) {
+        for (int j = ev.first; j < ev.n; j++) {
             if (!ev.active[j]) {
                 /* A pair whose force is clipped at zero while g > 0 stores
                  * 1/2 k g^2 that no force feeds: its change is separation loss. */

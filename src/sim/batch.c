@@ -172,9 +172,12 @@ static void load_lane(spurdyn_batch *b, int l, unsigned long key)
 #define LANE_LOAD(f, value) p->f[l] = c.f;
     SPURDYN_LANE_FIELDS(LANE_LOAD)
 #undef LANE_LOAD
+    for (int side = 0; side < 2; side++)
+        for (int k = 0; k < SPURDYN_GAP_TERMS; k++)
+            p->gap_coef[side][k][l] = c.gap_coef[side][k];
     if (rows_held)
         return;
-    /* the scalar cache's k and relief branches (dk/ds is not read) in the
+    /* the scalar cache's k, relief branches and corner gap (dk/ds is not read) in the
      * slots the scalar cache fills; the kernel masks the others out of every
      * result (they keep an earlier design's finite values, or zeros) */
     const double *src = j->run.cache;
@@ -188,6 +191,8 @@ static void load_lane(spurdyn_batch *b, int l, unsigned long key)
             d[2 * LANES_MAX] = s[3];
             d[3 * LANES_MAX] = s[4];
             d[4 * LANES_MAX] = s[5];
+            d[5 * LANES_MAX] = s[6];
+            d[6 * LANES_MAX] = s[7];
         }
     }
 }
@@ -201,6 +206,7 @@ static void sync_segment(spurdyn_batch *b, int l)
         return;
     lane_pack *p = b->p;
     p->cycle[l] = (double)run->seg_cycle;
+    p->first[l] = run->seg_first;
     p->pairs[l] = run->seg_pairs;
     for (int q = 0; q < LANE_PAIRS; q++) {
         p->offset[q][l] = run->seg_offset[q];
@@ -377,7 +383,7 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
 {
     lane_pack *p = b->p;
     const int L = b->lanes;
-    int dim = SPURDYN_STATE_DIM + 1, lead = -1, jmax = 0;
+    int dim = SPURDYN_STATE_DIM + 1, lead = -1, jmax = 0, jmin = LANE_PAIRS, ext = 0;
     bool window = false, need_g0 = false, all_plain = true;
     for (int l = 0; l < L; l++) {
         b->plain[l] = false;
@@ -399,6 +405,8 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
             sync_segment(b, l);
             lead = lead < 0 ? l : lead;
             jmax = j->run.seg_pairs > jmax ? j->run.seg_pairs : jmax;
+            jmin = j->run.seg_first < jmin ? j->run.seg_first : jmin;
+            ext = ext || p->extended[l] != 0.0;
             const double *g0 = spurdyn_integrator_start_events(j->it);
             p->fresh[l] = g0 ? 0.0 : 1.0;
             if (g0)
@@ -432,6 +440,8 @@ static void lockstep(spurdyn_batch *b, spurdyn_status *status)
         }
         p->lead = lead;
         p->jmax = jmax;
+        p->jmin = jmin;
+        p->ext = ext;
         p->need_g0 = need_g0;
         const int c = b->k->run(p, (int)steps);
         if (c > 0)

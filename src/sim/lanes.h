@@ -22,7 +22,7 @@
 enum {
     LANES_MAX = 8,
     LANE_PAIRS = 4,  /* slots a lane supports (contact ratio below 4) */
-    LANE_FIELDS = 5, /* k, relief E value and slope, relief A value and slope */
+    LANE_FIELDS = 7, /* k, relief E and A (value and slope), corner gap (value, slope) */
     LANE_ROW = LANE_PAIRS * LANE_FIELDS * LANES_MAX, /* doubles per grid row */
     LANE_DIM = SPURDYN_STATE_DIM + 4 + 2 * SPURDYN_MAX_HARMONICS,
     LANE_RUN_OBSERVED = 64, /* steps a run commits at most while lanes observe */
@@ -42,6 +42,8 @@ typedef struct lane_pack {
     int window;          /* nonzero: the window's quadratures (RMS x 3, mean DTE, harmonics) */
     int lead;            /* a busy lane: its grid row is every lane's */
     int jmax;            /* slots in use: the most pairs of any plain lane's segment */
+    int jmin;            /* the first slot any plain lane's segment can touch */
+    int ext;             /* nonzero: some lane has extended contact */
     int need_g0;         /* nonzero: some lane has no cached events at ta (compute g0) */
     const double *cache; /* (n + 1) rows of LANE_ROW: [row][slot][field][lane] */
     const double *trig;  /* (n + 1) x (cos, sin) of the mesh frequency on the grid */
@@ -50,8 +52,9 @@ typedef struct lane_pack {
 #define LANE_PACK_FIELD(f, value) lane_vec f;
     SPURDYN_LANE_FIELDS(LANE_PACK_FIELD)
 #undef LANE_PACK_FIELD
-    /* the segment each lane's step lies in */
-    lane_vec cycle, pairs;
+    double gap_coef[2][SPURDYN_GAP_TERMS][LANES_MAX];
+    /* the segment each lane's step lies in: slots first .. pairs - 1 */
+    lane_vec cycle, first, pairs;
     double offset[LANE_PAIRS][LANES_MAX], rw0[LANE_PAIRS][LANES_MAX], rw1[LANE_PAIRS][LANES_MAX];
     /* a pulse pit acting in the segment: its pair's slot + 1 (0: none), the
      * pulse under way and the lane's model (spurdyn_model_pulse_force) */

@@ -40,8 +40,10 @@ typedef struct consts {
 #define CONST_FIELD(f, value) vd f;
     SPURDYN_LANE_FIELDS(CONST_FIELD)
 #undef CONST_FIELD
-    vd cycle, pairs, pulse_slot1;
+    vd gap_coef[2][SPURDYN_GAP_TERMS];
+    vd cycle, first, pairs, pulse_slot1;
     vd rw0[LANE_PAIRS], rw1[LANE_PAIRS], offset[LANE_PAIRS];
+    int j0, ext; /* the pack's first slot; whether any lane has extended contact */
 } consts;
 
 static inline void load_consts(const lane_pack *p, consts *c)
@@ -49,8 +51,14 @@ static inline void load_consts(const lane_pack *p, consts *c)
 #define CONST_LOAD(f, value) c->f = V(p->f);
     SPURDYN_LANE_FIELDS(CONST_LOAD)
 #undef CONST_LOAD
+    for (int side = 0; side < 2; side++)
+        for (int k = 0; k < SPURDYN_GAP_TERMS; k++)
+            c->gap_coef[side][k] = V(p->gap_coef[side][k]);
     c->cycle = V(p->cycle);
+    c->first = V(p->first);
     c->pairs = V(p->pairs);
+    c->j0 = p->jmin;
+    c->ext = p->ext;
     c->pulse_slot1 = V(p->pulse_slot1);
     for (int j = 0; j < LANE_PAIRS; j++) {
         c->rw0[j] = V(p->rw0[j]);
@@ -115,7 +123,9 @@ static inline bool pulse_forces(const lane_pack *p, vd t, vd *pf)
 #define KRW0(s, j)       ((s)->rw0[j])
 #define KRW1(s, j)       ((s)->rw1[j])
 #define KOFF(s, j)       ((s)->offset[j])
-#define KIN(s, j)        (splat(j) < (s)->pairs)
+#define KIN(s, j)        ((splat(j) < (s)->pairs) & (splat(j) >= (s)->first))
+#define KJ0(s)           ((s)->j0)
+#define KEXT(s)          ((s)->ext)
 #define KPULSE_AT(s, j)  ((s)->pulse_slot1 == splat((j) + 1))
 #define KPAIR(row, j, f) V((row) + (j)*LANE_FIELDS * LANES_MAX + (f)*LANES_MAX)
 #include "model/mesh_force_tmpl.h"
