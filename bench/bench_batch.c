@@ -8,8 +8,11 @@
  * every design's steady period is one mesh period).
  * Each line is the best of REPS runs in one process (ratios, not absolute
  * times, are the point on a shared machine); every batch result is
- * checked equal to the scalar one. Prints a table; with the argument
- * "default" or "shooting", of those settings only. */
+ * checked equal to the scalar one. Then the cost of contact outside the
+ * path (mesh.extended_contact): the same family with and without it, per
+ * design and per simulated mesh period (its transients are shorter, so
+ * the cost of a period is the fair measure). Prints a table; with the
+ * argument "default", "shooting" or "extended", of that part only. */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -58,21 +61,71 @@ static double rate(const family *f, const spurdyn_sim_settings *s, int lanes, in
     return N / best;
 }
 
+static int make_family(family *f, bool extended)
+{
+    for (int i = 0; i < N; i++) {
+        char amount[64];
+        snprintf(amount, sizeof amount, "relief.amount_um=%.1f", 0.3 * (i % FAMILY));
+        if (design_make(&f->d[i], (const char *const[]){"relief.type=tip", amount,
+                                                        extended ? "mesh.extended_contact=true"
+                                                                 : "mesh.extended_contact=false",
+                                                        NULL}))
+            return 1;
+        f->m[i] = f->d[i].model;
+    }
+    return 0;
+}
+
+/* Mesh periods simulated per design (transient and window), on average. */
+static double meshes_per_design(const family *f, const spurdyn_sim_result *r)
+{
+    double sum = 0.0;
+    for (int i = 0; i < N; i++) {
+        spurdyn_model_info info;
+        spurdyn_model_info_get(f->m[i], &info);
+        sum += r[i].periods * r[i].period_meshes + r[i].window / info.mesh_period;
+    }
+    return sum / N;
+}
+
+/* The family with and without extended contact, default settings, one
+ * thread: designs/s and us per simulated mesh period, and their ratio. */
+static void extended_cost(const family *f, const family *fx)
+{
+    static spurdyn_sim_result r0[N], r1[N];
+    printf("\ncontact outside the path (mesh.extended_contact), default settings, 1 thread\n");
+    printf("%-8s %7s %14s %14s %12s %12s %10s\n", "kernel", "lanes", "rigid des/s",
+           "extended des/s", "rigid us/T_m", "ext us/T_m", "ext/rigid");
+    const int lanes[] = {1, 4, 8};
+    for (int li = 0; li < 3; li++) {
+        spurdyn_sim_settings s = f->d[0].c.sim;
+        const char *kernel = "";
+        const double a = rate(f, &s, lanes[li], 1, r0, &kernel);
+        const double b = rate(fx, &s, lanes[li], 1, r1, &kernel);
+        if (isnan(a) || isnan(b)) {
+            printf("%-8s %7d %14s\n", "-", lanes[li], "unsupported");
+            continue;
+        }
+        const double ua = 1e6 / (a * meshes_per_design(f, r0));
+        const double ub = 1e6 / (b * meshes_per_design(fx, r1));
+        printf("%-8s %7d %14.0f %14.0f %12.3f %12.3f %9.3fx\n",
+               kernel + (strncmp(kernel, "spurdyn_lanes_", 14) ? 0 : 14), lanes[li], a, b, ua, ub,
+               ub / ua);
+    }
+    printf("target: extended contact at most 1.15x the cost per mesh period of rigid entry\n");
+}
+
 int main(int argc, char **argv)
 {
     /* "default" or "shooting": that variant alone */
     const int only = argc < 2                           ? -1
                      : strcmp(argv[1], "default") == 0  ? 0
                      : strcmp(argv[1], "shooting") == 0 ? 2
+                     : strcmp(argv[1], "extended") == 0 ? 3
                                                         : -1;
-    static family f;
-    for (int i = 0; i < N; i++) {
-        char amount[64];
-        snprintf(amount, sizeof amount, "relief.amount_um=%.1f", 0.3 * (i % FAMILY));
-        if (design_make(&f.d[i], (const char *const[]){"relief.type=tip", amount, NULL}))
-            return 1;
-        f.m[i] = f.d[i].model;
-    }
+    static family f, fx;
+    if (make_family(&f, false) || make_family(&fx, true))
+        return 1;
     struct {
         const char *name;
         bool one_period, shooting;
@@ -112,9 +165,14 @@ int main(int argc, char **argv)
                        threads, r, r / scalar1, same ? "= scalar" : "DIFFER");
             }
     }
-    printf("targets: >= 3000 designs/s on one core, >= 6000 on 2 cores, results equal "
-           "to the scalar path within 1e-12\n");
-    for (int i = 0; i < N; i++)
+    if (only != 3)
+        printf("targets: >= 3000 designs/s on one core, >= 6000 on 2 cores, results equal "
+               "to the scalar path within 1e-12\n");
+    if (only < 0 || only == 3)
+        extended_cost(&f, &fx);
+    for (int i = 0; i < N; i++) {
         design_free(&f.d[i]);
+        design_free(&fx.d[i]);
+    }
     return 0;
 }

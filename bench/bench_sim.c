@@ -13,59 +13,63 @@
 #include "spurdyn/simulate.h"
 #include "timing.h" /* bench_now, bench_best_eval */
 
-int main(void)
+/* ns per right-hand side on the grid (cache) at the static state, with the
+ * segment set up at each call (kept: as inside a step, from t0 on). */
+static double rhs_ns(const design *d, bool kept)
 {
-    design d;
-    if (design_make(&d, NULL))
-        return 1;
-    /* right-hand side alone, on the grid (cache) at the static state */
     spurdyn_model_run run;
-    spurdyn_model_run_init(&run, d.model, SPURDYN_AUX_RMS1, 0.0, 0, NULL);
+    spurdyn_model_run_init(&run, d->model, SPURDYN_AUX_RMS1, 0.0, 0, NULL);
     double *cache = malloc(sizeof(double) * spurdyn_model_cache_size(256));
+    if (!cache)
+        return NAN;
     spurdyn_model_run_cache(&run, 256, cache);
     spurdyn_model_info info;
-    spurdyn_model_info_get(d.model, &info);
+    spurdyn_model_info_get(d->model, &info);
     double y[16] = {0}, dy[16];
-    spurdyn_model_static_state(d.model, 0.0, y);
+    spurdyn_model_static_state(d->model, 0.0, y);
     const int N = 2000000;
-    double best_rhs = INFINITY;
+    double best = INFINITY, acc = 0;
     for (int r = 0; r < 5; r++) {
-        spurdyn_model_run_start(&run, 0.0);
-        double t0 = bench_now(), acc = 0;
+        spurdyn_model_run_start(&run, kept ? 0.3 * info.mesh_period : 0.0);
+        double t0 = bench_now();
         for (int i = 0; i < N; i++) {
-            double t = info.mesh_period * (double)(i % 512) / 512.0 * 0.999;
-            run.seg_valid = false;
+            double t = kept ? info.mesh_period * (0.3 + 0.2 * (double)(i % 64) / 64.0)
+                            : info.mesh_period * (double)(i % 512) / 512.0 * 0.999;
+            run.seg_valid = run.seg_valid && kept;
             spurdyn_model_rhs(t, y, dy, &run);
             acc += dy[10];
         }
-        double dt = (bench_now() - t0) / N;
-        if (acc == 1.2345)
-            return 2;
-        best_rhs = fmin(best_rhs, dt);
-    }
-    /* with the segment kept (as inside a step): no per-call segment set-up */
-    double best_rhs_seg = INFINITY;
-    for (int r = 0; r < 5; r++) {
-        spurdyn_model_run_start(&run, 0.3 * info.mesh_period);
-        double t0 = bench_now(), acc = 0;
-        for (int i = 0; i < N; i++) {
-            double t = info.mesh_period * (0.3 + 0.2 * (double)(i % 64) / 64.0);
-            spurdyn_model_rhs(t, y, dy, &run);
-            acc += dy[10];
-        }
-        double dt = (bench_now() - t0) / N;
-        if (acc == 1.2345)
-            return 2;
-        best_rhs_seg = fmin(best_rhs_seg, dt);
+        best = fmin(best, (bench_now() - t0) / N);
     }
     free(cache);
+    return acc == 1.2345 ? (double)NAN : best;
+}
 
+/* Mesh periods a steady-state evaluation simulated (transient and window). */
+static long meshes_of(const design *d, const spurdyn_sim_result *r)
+{
+    spurdyn_model_info info;
+    spurdyn_model_info_get(d->model, &info);
+    return (long)(r->periods * r->period_meshes) + lround(r->window / info.mesh_period);
+}
+
+int main(void)
+{
+    design d, dx;
+    if (design_make(&d, NULL) ||
+        design_make(&dx, (const char *const[]){"mesh.extended_contact=true", NULL}))
+        return 1;
+    const double best_rhs = rhs_ns(&d, false), best_rhs_seg = rhs_ns(&d, true);
+    const double x_rhs = rhs_ns(&dx, false), x_rhs_seg = rhs_ns(&dx, true);
     spurdyn_sim_result r, re, rp, ra, r5;
     double t_healthy = bench_best_eval(d.model, &d.c.sim, 15, &r);
     spurdyn_sim_settings s5 = d.c.sim;
     s5.steady_tol = 1e-5;
     double t_tol5 = bench_best_eval(d.model, &s5, 15, &r5);
-    long meshes = (long)(r.periods * r.period_meshes) + lround(r.window / info.mesh_period);
+    const long meshes = meshes_of(&d, &r);
+    spurdyn_sim_result rx;
+    double t_ext = bench_best_eval(dx.model, &dx.c.sim, 15, &rx);
+    const long meshes_x = meshes_of(&dx, &rx);
     design de, dp;
     if (design_make(&de,
                     (const char *const[]){"errors.profile_um=10", "errors.variation=0.5", NULL}) ||
@@ -104,7 +108,18 @@ int main(void)
            fabs(r.rms_accel[0] - ra.rms_accel[0]) / ra.rms_accel[0], "< 5e-3");
     printf("%-58s %12ld %10s\n", "right-hand-side evaluations per healthy evaluation",
            r.rhs_evaluations, "");
+    printf("contact outside the path (mesh.extended_contact), healthy:\n");
+    printf("%-58s %9.1f ns %8.3fx\n", "  right-hand side (segment set up each call), vs rigid",
+           1e9 * x_rhs, x_rhs / best_rhs);
+    printf("%-58s %9.1f ns %8.3fx\n", "  right-hand side inside a step, vs rigid", 1e9 * x_rhs_seg,
+           x_rhs_seg / best_rhs_seg);
+    printf("%-58s %9.1f us %8.3fx\n", "  simulated mesh period, vs rigid (target <= 1.15x)",
+           1e6 * t_ext / meshes_x, (t_ext / meshes_x) / (t_healthy / meshes));
+    printf("%-58s %9.2f ms %8.3fx\n", "  steady-state evaluation, vs rigid", 1e3 * t_ext,
+           t_ext / t_healthy);
+    printf("%-58s %12d %10s\n", "  transient periods to steady state", rx.periods, "");
     design_free(&d);
+    design_free(&dx);
     design_free(&de);
     design_free(&dp);
     return 0;

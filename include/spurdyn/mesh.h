@@ -41,11 +41,11 @@ typedef struct spurdyn_mesh_params {
     int quadrature_points;     /* Gauss-Legendre points per tooth segment; 2..256; default 24 */
     bool constant_from_mean;   /* CONSTANT model: use the energy model's mean; default true */
     double constant_stiffness; /* CONSTANT model otherwise: the mesh stiffness [N/m] */
-    /* Contact outside the nominal path in the loaded static TE: a pair
-     * before roll_A (or after roll_E) carries load once the deflection
-     * closes its tip-corner separation (spurdyn_geometry_extended_separation),
-     * with the pair stiffness at that end of the path. The dynamic model
-     * keeps rigid entry. Default false. */
+    /* Contact outside the nominal path, in the loaded static TE and the
+     * dynamic model: a pair before roll_A (or after roll_E) carries load
+     * once the deflection closes its tip-corner separation
+     * (spurdyn_geometry_extended_separation), with the pair stiffness and
+     * relief at that end of the path. Default false: rigid entry. */
     bool extended_contact;
 } spurdyn_mesh_params;
 

@@ -178,11 +178,17 @@ static inline __attribute__((always_inline)) KT KFN(chebyshev)(const KT *c, KT x
  * 0 on the path). */
 static inline __attribute__((always_inline)) KT KFN(corner_gap)(const KC *c, KT roll)
 {
-    const KT zero = KSPLAT(0.0);
-    const KT dA = KSEL(roll < c->path_A, c->path_A - roll, zero);
-    const KT dE = KSEL(roll > c->path_E, roll - c->path_E, zero);
-    return dA * dA * KFN(chebyshev)(c->gap_coef[0], dA * c->gap_scale_A - 1.0) +
-           dE * dE * KFN(chebyshev)(c->gap_coef[1], dE * c->gap_scale_E - 1.0);
+    const KM before = roll<c->path_A, after = roll> c->path_E;
+    KT gap = KSPLAT(0.0);
+    if (KANY(before)) {
+        const KT d = c->path_A - roll;
+        gap = KSEL(before, d * d * KFN(chebyshev)(c->gap_coef[0], d * c->gap_scale_A - 1.0), gap);
+    }
+    if (KANY(after)) {
+        const KT d = roll - c->path_E;
+        gap = KSEL(after, d * d * KFN(chebyshev)(c->gap_coef[1], d * c->gap_scale_E - 1.0), gap);
+    }
+    return gap;
 }
 
 /* The event functions at (t, y) in the segment, f = t / T_m - its cycle:

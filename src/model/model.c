@@ -179,6 +179,26 @@ static spurdyn_status extended_setup(spurdyn_model *m, const spurdyn_contact *co
     return SPURDYN_OK;
 }
 
+/* The largest mesh stiffness: the table's, or with extended contact that
+ * of the pairs on the path and within reach of it together (sampled over
+ * the mesh cycle), which sets the fastest rate of the dynamics. */
+static double extended_max_stiffness(const spurdyn_model *m, double table_max)
+{
+    if (!m->extended)
+        return table_max;
+    double k_max = table_max, dk;
+    for (int i = 0; i < 1024; i++) {
+        double sum = 0.0;
+        for (int j = 0; j < m->np; j++) {
+            const double s = m->lane.slot_roll + (i / 1024.0 + j) * m->pb;
+            if (s >= m->A - m->reach[0] && s <= m->E + m->reach[1])
+                sum += spurdyn_mesh_view_pair(&m->kview, fmin(fmax(s, m->A), m->E), &dk);
+        }
+        k_max = fmax(k_max, sum);
+    }
+    return k_max;
+}
+
 spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
                                     const spurdyn_system_params *system,
                                     const spurdyn_defect_params *defect, double speed,
@@ -353,12 +373,7 @@ spurdyn_status spurdyn_model_create(const spurdyn_contact *contact,
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_NUMERIC, "relief.amount",
                                       "no tooth pair can carry the load at t = 0");
     }
-    /* outside the path a pair can add its end's stiffness */
-    double k_max = sum.max, dk;
-    if (m->extended)
-        k_max += spurdyn_mesh_view_pair(&m->kview, m->A, &dk) +
-                 spurdyn_mesh_view_pair(&m->kview, m->E, &dk);
-    if ((st = model_fastest_rate(m, k_max, &m->omega_max))) {
+    if ((st = model_fastest_rate(m, extended_max_stiffness(m, sum.max), &m->omega_max))) {
         free(m);
         return st;
     }

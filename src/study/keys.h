@@ -87,8 +87,8 @@ extern const char *const spurdyn_choices_window[];
     X(MESH_STE_POINTS, "mesh", "ste_points_per_mesh", INT, "", 8, 100000, "256", NULL,             \
       "points per mesh cycle in STE outputs (mesh.csv, PPSTE)")                                    \
     X(MESH_EXTENDED, "mesh", "extended_contact", BOOL, "", 0, 0, "false", NULL,                    \
-      "loaded static TE with contact outside the nominal path (tip corners); the dynamic model "   \
-      "keeps rigid entry")                                                                         \
+      "contact outside the nominal path (tip corners) in the loaded static TE and the dynamic "    \
+      "model; off: rigid entry at the start of contact")                                           \
     X(RELIEF_TYPE, "relief", "type", CHOICE, "", 0, 0, "none", spurdyn_choices_relief_type,        \
       "profile relief: none, tip, root or tip+root")                                               \
     X(RELIEF_SHAPE, "relief", "shape", CHOICE, "", 0, 0, "linear", spurdyn_choices_relief_shape,   \
