@@ -18,8 +18,7 @@
  *                   KOFF(s, j)              profile error
  *                   KIN(s, j)               pair j in mesh (a KM)
  *                   KJ0(s)                  the first slot that can be in mesh (int)
- *                   KEXT(s)                 whether pairs touch outside the path
- *                                           (an int: the same for every element)
+ *                                           with ext
  *                   KPULSE_AT(s, j)         the pulse pit acts on pair j (a KM)
  *   KPAIR(row, j, f) field f of pair j of a grid row: 0 k, 1 and 2 the relief
  *                   branch at E (value, slope), 3 and 4 at A, 5 and 6 the
@@ -82,19 +81,20 @@
  * pair (when pulse), taken where g > 0 and it is positive; then the back
  * flanks' where delta < -B (left out where no element is below: it would
  * add +0.0 to a force that is never -0.0), with the stiffness of the pairs
- * on the path. With KEXT a pair outside the path adds its corner gap to
+ * on the path. With ext (contact outside the path; a constant where the
+ * caller can make it one) a pair outside the path adds its corner gap to
  * its separation. *contact (when not NULL): pairs in drive contact, -1 on
  * the back side. */
 static inline __attribute__((always_inline)) KT
 KFN(mesh_force)(const KC *c, const KS *s, const double *row, int npairs, KT delta, KT delta_dot,
-                bool pulse, KT pf, KT edot_add, KDETAIL *detail, KT *contact)
+                bool pulse, KT pf, KT edot_add, KDETAIL *detail, KT *contact, const bool ext)
 {
     const KT B = c->backlash;
     const KM below = delta < -B;
     const bool back_side = KANY(below);
     KT F = KSPLAT(0.0), ksum = KSPLAT(0.0), n = KSPLAT(0.0);
     KUNROLL
-    for (int j = KJ0(s); j < npairs; j++) {
+    for (int j = ext ? KJ0(s) : 0; j < npairs; j++) {
         KPAIR_LOAD(row, j);
         const KT k = KPAIR(row, j, 0), rw0 = KRW0(s, j), rw1 = KRW1(s, j);
         KT e = rw0 * KPAIR(row, j, 1) + rw1 * KPAIR(row, j, 3) + KOFF(s, j);
@@ -106,7 +106,7 @@ KFN(mesh_force)(const KC *c, const KS *s, const double *row, int npairs, KT delt
 #endif
         const KM in = KIN(s, j);
         KM on_path = in;
-        if (KEXT(s)) {
+        if (ext) {
             const KT gap = KPAIR(row, j, 5);
             e = e + gap;
             edot = edot + KPAIR(row, j, 6) * c->roll_speed;
@@ -193,26 +193,30 @@ static inline __attribute__((always_inline)) KT KFN(corner_gap)(const KC *c, KT 
 
 /* The event functions at (t, y) in the segment, f = t / T_m - its cycle:
  * each pair's separation delta - e_j at its roll (e_j with the
- * eccentricity ecc, and with KEXT the corner gap; the relief held at the
+ * eccentricity ecc, and with ext the corner gap; the relief held at the
  * path's ends), 1 in slots with no pair (never a crossing), then the back
  * flanks' delta + B in g[nslots]: where one changes sign the mesh force
  * jumps. */
-static inline __attribute__((always_inline)) void
-KFN(separations)(const KC *c, const KS *s, int npairs, int nslots, KT delta, KT f, KT ecc, KT *g)
+static inline __attribute__((always_inline)) void KFN(separations)(const KC *c, const KS *s,
+                                                                   int npairs, int nslots, KT delta,
+                                                                   KT f, KT ecc, KT *g,
+                                                                   const bool ext)
 {
     const KM p2 = c->relief_power == 2.0;
     for (int j = 0; j < nslots; j++) {
-        if (j >= npairs || j < KJ0(s)) {
+        if (j >= npairs || j < (ext ? KJ0(s) : 0)) {
             g[j] = KSPLAT(1.0);
             continue;
         }
         const KT roll = c->slot_roll + (f + j) * c->base_pitch;
-        const KT held = KSEL(roll < c->path_A, c->path_A, KSEL(roll > c->path_E, c->path_E, roll));
+        KT held = roll; /* the relief is held at the path's ends outside it */
+        if (ext)
+            held = KSEL(roll < c->path_A, c->path_A, KSEL(roll > c->path_E, c->path_E, roll));
         const KT xE = (held - c->relief_from_E) / c->relief_length;
         const KT xA = (c->relief_to_A - held) / c->relief_length;
         const KT bE = KSEL(p2, xE * xE, xE), bA = KSEL(p2, xA * xA, xA);
         KT gj = delta - (KRW0(s, j) * bE + KRW1(s, j) * bA + KOFF(s, j) + ecc);
-        if (KEXT(s))
+        if (ext)
             gj = gj - KFN(corner_gap)(c, roll);
         g[j] = KSEL(KIN(s, j), gj, KSPLAT(1.0));
     }
@@ -236,7 +240,6 @@ KFN(separations)(const KC *c, const KS *s, int npairs, int nslots, KT delta, KT 
 #undef KOFF
 #undef KIN
 #undef KJ0
-#undef KEXT
 #undef KPULSE_AT
 #undef KPAIR
 #undef KPAIR_LOAD

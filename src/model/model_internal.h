@@ -190,7 +190,6 @@ static inline __attribute__((always_inline)) void general_pair(const general_seg
 #define KEDOT_PAIR(s, j) ((s)->meas_dot[j])
 #define KIN(s, j)        1
 #define KJ0(s)           ((s)->run->seg_first)
-#define KEXT(s)          ((s)->m->extended)
 #define KPULSE_AT(s, j)  ((j) == (s)->run->seg_pulse_slot)
 #define KPAIR_LOAD(row, j)                                                                         \
     double pair_[GENERAL_FIELDS];                                                                  \
@@ -288,7 +287,7 @@ static inline __attribute__((always_inline)) void mesh_force_impl(const spurdyn_
     }
     double contact;
     ev->F = mesh_force_general(c, &seg, NULL, run->seg_pairs, ev->delta, ev->delta_dot, slot >= 0,
-                               pulse_force, ecc_dot, detail ? ev : NULL, &contact);
+                               pulse_force, ecc_dot, detail ? ev : NULL, &contact, m->extended);
     ev->contact = (int)contact;
 }
 

@@ -23,7 +23,6 @@
 #define KOFF(s, j)      ((s)->seg_offset[j])
 #define KIN(s, j)       1
 #define KJ0(s)          ((s)->seg_first)
-#define KEXT(s)         ((s)->model->extended)
 #define KPULSE_AT(s, j) ((j) == (s)->seg_pulse_slot)
 #define KPULSE_ADD(Fj, Fp, s, j, pulse, pf)                                                        \
     do {                                                                                           \
@@ -47,10 +46,13 @@ void model_events(double t, const double *y, double *g, void *ctx)
     if (m->measured) { /* the pairs' separations with their measured deviations */
         general_seg seg = {.run = run, .m = m, .f = f};
         general_measured(&seg, run->seg_pairs);
-        separations_general(c, &seg, run->seg_pairs, m->np, delta, f, ecc, g);
+        separations_general(c, &seg, run->seg_pairs, m->np, delta, f, ecc, g, m->extended);
         return;
     }
-    separations_1(c, run, run->seg_pairs, m->np, delta, f, ecc, g);
+    if (m->extended)
+        separations_1(c, run, run->seg_pairs, m->np, delta, f, ecc, g, true);
+    else
+        separations_1(c, run, run->seg_pairs, m->np, delta, f, ecc, g, false);
 }
 
 /* The equations of motion (docs/model.md) for a given mesh force F. */
@@ -88,8 +90,10 @@ static inline bool fast_case(const spurdyn_model_run *run, const spurdyn_model *
            m->kview.model == SPURDYN_STIFFNESS_ENERGY;
 }
 
-static inline __attribute__((always_inline)) int
-rhs_fast(spurdyn_model_run *run, const spurdyn_model *m, double t, const double *y, double *dydt)
+static inline __attribute__((always_inline)) int rhs_fast(spurdyn_model_run *run,
+                                                          const spurdyn_model *m, double t,
+                                                          const double *y, double *dydt,
+                                                          const bool ext)
 {
     const spurdyn_model_lane *c = &m->lane;
     const double *v = y + 6;
@@ -105,7 +109,7 @@ rhs_fast(spurdyn_model_run *run, const spurdyn_model *m, double t, const double 
     const double pulse_force = pulse_slot >= 0 ? pulse_force_at(m, run->seg_pulse, t) : 0.0;
     double contact;
     const double F = mesh_force_1(c, run, row, run->seg_pairs, delta, delta_dot, pulse_slot >= 0,
-                                  pulse_force, 0.0, NULL, &contact);
+                                  pulse_force, 0.0, NULL, &contact, ext);
     motion_1(c, y, F, dydt);
     double *a = dydt + run->off_rms;
     a[0] = dydt[10] * dydt[10];
@@ -210,7 +214,8 @@ int spurdyn_model_rhs(double t, const double *y, double *dydt, void *ctx)
     spurdyn_model_run *run = ctx;
     if (!run->seg_valid)
         model_set_segment(run, t);
-    if (fast_case(run, run->model) && rhs_fast(run, run->model, t, y, dydt) == 0)
+    if (fast_case(run, run->model) &&
+        rhs_fast(run, run->model, t, y, dydt, run->model->extended) == 0)
         return 0;
     return rhs_general(run, t, y, dydt);
 }
@@ -224,7 +229,7 @@ int model_rhs_cached(double t, const double *y, double *dydt, void *ctx)
     spurdyn_model_run *run = ctx;
     if (!run->seg_valid)
         model_set_segment(run, t);
-    if (rhs_fast(run, run->model, t, y, dydt) == 0)
-        return 0;
-    return rhs_general(run, t, y, dydt);
+    const bool fast = run->model->extended ? rhs_fast(run, run->model, t, y, dydt, true) == 0
+                                           : rhs_fast(run, run->model, t, y, dydt, false) == 0;
+    return fast ? 0 : rhs_general(run, t, y, dydt);
 }

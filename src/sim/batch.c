@@ -15,7 +15,7 @@ struct spurdyn_batch {
     int lanes;
     int grid_n; /* integration steps per mesh of the lanes' grid (0: none yet) */
     lane_pack *p;
-    double *cache; /* (n + 1) rows of LANE_ROW */
+    double *cache; /* (n + 1) rows of LANE_ROW, then as many for the corner gap */
     double *trig;  /* (n + 1) x 2: spurdyn_model_grid_trig */
     sim_job job[LANES_MAX];
     bool busy[LANES_MAX], vec[LANES_MAX], plain[LANES_MAX];
@@ -107,7 +107,7 @@ static spurdyn_status set_grid(spurdyn_batch *b, int n)
     free(b->trig);
     b->grid_n = 0;
     const size_t rows = 2 * (size_t)n + 1;
-    b->cache = aligned_alloc(64, sizeof(double) * rows * LANE_ROW);
+    b->cache = aligned_alloc(64, sizeof(double) * 2 * rows * LANE_ROW);
     b->trig = malloc(sizeof(double) * 2 * rows);
     if (!b->cache || !b->trig) {
         free(b->cache);
@@ -115,9 +115,10 @@ static spurdyn_status set_grid(spurdyn_batch *b, int n)
         b->cache = b->trig = NULL;
         return SPURDYN_ERR_NOMEM;
     }
-    memset(b->cache, 0, sizeof(double) * rows * LANE_ROW);
+    memset(b->cache, 0, sizeof(double) * 2 * rows * LANE_ROW);
     b->p->n = 2 * n;
     b->p->cache = b->cache;
+    b->p->gap_offset = (long)(rows * LANE_ROW);
     spurdyn_model_grid_trig(n, b->trig);
     b->p->trig = b->trig;
     memset(b->lane_rows, 0, sizeof b->lane_rows);
@@ -191,8 +192,9 @@ static void load_lane(spurdyn_batch *b, int l, unsigned long key)
             d[2 * LANES_MAX] = s[3];
             d[3 * LANES_MAX] = s[4];
             d[4 * LANES_MAX] = s[5];
-            d[5 * LANES_MAX] = s[6];
-            d[6 * LANES_MAX] = s[7];
+            double *dg = dst + p->gap_offset + q * LANE_GAP_FIELDS * LANES_MAX + l;
+            dg[0] = s[6];
+            dg[LANES_MAX] = s[7];
         }
     }
 }

@@ -22,8 +22,9 @@
 enum {
     LANES_MAX = 8,
     LANE_PAIRS = 4,  /* slots a lane supports (contact ratio below 4) */
-    LANE_FIELDS = 7, /* k, relief E and A (value and slope), corner gap (value, slope) */
+    LANE_FIELDS = 5, /* k, relief E value and slope, relief A value and slope */
     LANE_ROW = LANE_PAIRS * LANE_FIELDS * LANES_MAX, /* doubles per grid row */
+    LANE_GAP_FIELDS = 2, /* the corner gap's value and slope, in a block of their own */
     LANE_DIM = SPURDYN_STATE_DIM + 4 + 2 * SPURDYN_MAX_HARMONICS,
     LANE_RUN_OBSERVED = 64, /* steps a run commits at most while lanes observe */
 };
@@ -45,8 +46,12 @@ typedef struct lane_pack {
     int jmin;            /* the first slot any plain lane's segment can touch */
     int ext;             /* nonzero: some lane has extended contact */
     int need_g0;         /* nonzero: some lane has no cached events at ta (compute g0) */
-    const double *cache; /* (n + 1) rows of LANE_ROW: [row][slot][field][lane] */
-    const double *trig;  /* (n + 1) x (cos, sin) of the mesh frequency on the grid */
+    const double *cache; /* (n + 1) rows of LANE_ROW: [row][slot][field][lane], then the
+                            corner gap's block: row r's gap fields [slot][field][lane] at
+                            cache + gap_offset + r LANE_ROW (read only with extended
+                            contact, so that rigid entry's rows stay as compact) */
+    long gap_offset;
+    const double *trig; /* (n + 1) x (cos, sin) of the mesh frequency on the grid */
     /* the designs' constants (SPURDYN_LANE_FIELDS: np is the most pairs,
      * events 0 .. np - 1, backlash after) */
 #define LANE_PACK_FIELD(f, value) lane_vec f;

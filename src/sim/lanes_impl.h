@@ -43,7 +43,8 @@ typedef struct consts {
     vd gap_coef[2][SPURDYN_GAP_TERMS];
     vd cycle, first, pairs, pulse_slot1;
     vd rw0[LANE_PAIRS], rw1[LANE_PAIRS], offset[LANE_PAIRS];
-    int j0, ext; /* the pack's first slot; whether any lane has extended contact */
+    int j0;          /* the pack's first slot */
+    long gap_offset; /* of a row's corner gap fields from the row (lane_pack) */
 } consts;
 
 static inline void load_consts(const lane_pack *p, consts *c)
@@ -51,14 +52,14 @@ static inline void load_consts(const lane_pack *p, consts *c)
 #define CONST_LOAD(f, value) c->f = V(p->f);
     SPURDYN_LANE_FIELDS(CONST_LOAD)
 #undef CONST_LOAD
-    for (int side = 0; side < 2; side++)
+    for (int side = 0; side < 2 && p->ext; side++)
         for (int k = 0; k < SPURDYN_GAP_TERMS; k++)
             c->gap_coef[side][k] = V(p->gap_coef[side][k]);
     c->cycle = V(p->cycle);
     c->first = V(p->first);
     c->pairs = V(p->pairs);
     c->j0 = p->jmin;
-    c->ext = p->ext;
+    c->gap_offset = p->gap_offset;
     c->pulse_slot1 = V(p->pulse_slot1);
     for (int j = 0; j < LANE_PAIRS; j++) {
         c->rw0[j] = V(p->rw0[j]);
@@ -109,46 +110,53 @@ static inline bool pulse_forces(const lane_pack *p, vd t, vd *pf)
 
 /* The mesh force and the equations of motion, written once for the scalar
  * path and the lanes (src/model/mesh_force_tmpl.h). */
-#define KT               vd
-#define KM               vm
-#define KFN(name)        name##_lanes
-#define KSPLAT(x)        splat(x)
-#define KSEL(m, a, b)    sel((m), (a), (b))
-#define KANY(m)          any_lane(m)
-#define KMAYBE(m)        1
-#define KCHEAP           0
-#define KFALSE           ((vm){0})
-#define KC               consts
-#define KS               consts
-#define KRW0(s, j)       ((s)->rw0[j])
-#define KRW1(s, j)       ((s)->rw1[j])
-#define KOFF(s, j)       ((s)->offset[j])
-#define KIN(s, j)        ((splat(j) < (s)->pairs) & (splat(j) >= (s)->first))
-#define KJ0(s)           ((s)->j0)
-#define KEXT(s)          ((s)->ext)
-#define KPULSE_AT(s, j)  ((s)->pulse_slot1 == splat((j) + 1))
-#define KPAIR(row, j, f) V((row) + (j)*LANE_FIELDS * LANES_MAX + (f)*LANES_MAX)
+#define KT              vd
+#define KM              vm
+#define KFN(name)       name##_lanes
+#define KSPLAT(x)       splat(x)
+#define KSEL(m, a, b)   sel((m), (a), (b))
+#define KANY(m)         any_lane(m)
+#define KMAYBE(m)       1
+#define KCHEAP          0
+#define KFALSE          ((vm){0})
+#define KC              consts
+#define KS              consts
+#define KRW0(s, j)      ((s)->rw0[j])
+#define KRW1(s, j)      ((s)->rw1[j])
+#define KOFF(s, j)      ((s)->offset[j])
+#define KIN(s, j)       (ext ? (splat(j) < (s)->pairs) & (splat(j) >= (s)->first) : splat(j) < (s)->pairs)
+#define KJ0(s)          ((s)->j0)
+#define KPULSE_AT(s, j) ((s)->pulse_slot1 == splat((j) + 1))
+#define KPAIR(row, j, f)                                                                           \
+    ((f) < LANE_FIELDS ? V((row) + (j)*LANE_FIELDS * LANES_MAX + (f)*LANES_MAX)                    \
+                       : V((row) + c->gap_offset + (j)*LANE_GAP_FIELDS * LANES_MAX +               \
+                           ((f)-LANE_FIELDS) * LANES_MAX))
 #include "model/mesh_force_tmpl.h"
 
 /* The mesh force at (t, y) from the cache row (the pulse pit's force
- * computed where a lane has one, lane by lane). */
-static inline vd mesh_force(const lane_pack *p, const consts *c, int jmax, const double *row, vd t,
-                            const vd *y, vd *contact)
+ * computed where a lane has one, lane by lane). ext: some lane has contact
+ * outside the path (each kernel is built with it constant, so the lanes
+ * without it pay nothing for it). */
+static inline __attribute__((always_inline)) vd mesh_force(const lane_pack *p, const consts *c,
+                                                           int jmax, const double *row, vd t,
+                                                           const vd *y, vd *contact, const bool ext)
 {
     vd pf = splat(0.0);
     const bool pulse = pulse_forces(p, t, &pf);
     return mesh_force_lanes(c, c, row, jmax, delta_of(c, y, 1, 2, 5, 4),
-                            delta_of(c, y, 7, 8, 11, 10), pulse, pf, splat(0.0), NULL, contact);
+                            delta_of(c, y, 7, 8, 11, 10), pulse, pf, splat(0.0), NULL, contact,
+                            ext);
 }
 
 /* dydt from y at stage time t on grid row `row` (grid_row): motion() and
  * rhs_fast's quadratures. */
 static inline __attribute__((always_inline)) void rhs(const lane_pack *p, const consts *c, int row,
-                                                      vd t, const vd *y, vd *dy, const bool window)
+                                                      vd t, const vd *y, vd *dy, const bool window,
+                                                      const bool ext)
 {
     vd contact = splat(0.0);
     const vd F = mesh_force(p, c, p->jmax, p->cache + (size_t)row * LANE_ROW, t, y,
-                            window ? &contact : NULL);
+                            window ? &contact : NULL, ext);
     motion_lanes(c, y, F, dy);
     const vd a1 = dy[10], a2 = dy[11];
     dy[12] = a1 * a1;
@@ -170,21 +178,23 @@ static inline __attribute__((always_inline)) void rhs(const lane_pack *p, const 
 }
 
 /* The event functions at (t, y): the scalar path's (mesh_force_tmpl.h). */
-static inline void events(const lane_pack *p, const consts *c, vd t, const vd *y, vd *g)
+static inline __attribute__((always_inline)) void events(const lane_pack *p, const consts *c, vd t,
+                                                         const vd *y, vd *g, const bool ext)
 {
     separations_lanes(c, c, p->jmax, LANE_PAIRS, delta_of(c, y, 1, 2, 5, 4),
-                      t * c->inv_T_m - c->cycle, splat(0.0), g);
+                      t * c->inv_T_m - c->cycle, splat(0.0), g, ext);
 }
 
 /* spurdyn_model_output_at inside the step's segment: mesh_force_impl on the
  * grid gives rhs_fast's force (the absent eccentricity adds +0.0).
  * *off flags lanes whose row is not the grid's. */
-static inline void outputs_at(const lane_pack *p, const consts *c, vd t, const vd *y,
-                              lane_outputs *o, vd *off)
+static inline __attribute__((always_inline)) void outputs_at(const lane_pack *p, const consts *c,
+                                                             vd t, const vd *y, lane_outputs *o,
+                                                             vd *off, const bool ext)
 {
     vd contact;
     const int row = grid_row(p, c, t, off);
-    const vd F = mesh_force(p, c, p->jmax, p->cache + (size_t)row * LANE_ROW, t, y, &contact);
+    const vd F = mesh_force(p, c, p->jmax, p->cache + (size_t)row * LANE_ROW, t, y, &contact, ext);
     W(o->force) = F;
     W(o->contact) = contact;
     W(o->dte) = delta_of(c, y, 1, 2, 5, 4);
@@ -198,24 +208,25 @@ static inline void outputs_at(const lane_pack *p, const consts *c, vd t, const v
  * ta); window: the window's quadratures. */
 static inline __attribute__((always_inline)) void rk4_n(const lane_pack *p, const consts *c, vd ta,
                                                         vd tb, const vd *y, vd *out, vd *off,
-                                                        const int n, const bool window)
+                                                        const int n, const bool window,
+                                                        const bool ext)
 {
     const vd h = tb - ta;
     vd k1[LANE_DIM], k2[LANE_DIM], k3[LANE_DIM], k4[LANE_DIM], tmp[LANE_DIM];
     const vd tm = ta + 0.5 * h, te = ta + h;
     /* the stage states' quadratures (components 12 on) are never read */
     const int ns = SPURDYN_STATE_DIM;
-    rhs(p, c, grid_row(p, c, ta, off), ta, y, k1, window);
+    rhs(p, c, grid_row(p, c, ta, off), ta, y, k1, window, ext);
     const int mid = grid_row(p, c, tm, off); /* stages 2 and 3 */
     for (int i = 0; i < ns; i++)
         tmp[i] = y[i] + 0.5 * h * k1[i];
-    rhs(p, c, mid, tm, tmp, k2, window);
+    rhs(p, c, mid, tm, tmp, k2, window, ext);
     for (int i = 0; i < ns; i++)
         tmp[i] = y[i] + 0.5 * h * k2[i];
-    rhs(p, c, mid, tm, tmp, k3, window);
+    rhs(p, c, mid, tm, tmp, k3, window, ext);
     for (int i = 0; i < ns; i++)
         tmp[i] = y[i] + h * k3[i];
-    rhs(p, c, grid_row(p, c, te, off), te, tmp, k4, window);
+    rhs(p, c, grid_row(p, c, te, off), te, tmp, k4, window, ext);
     const vd h6 = h / 6.0;
     for (int i = 0; i < n; i++)
         out[i] = y[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
@@ -223,16 +234,17 @@ static inline __attribute__((always_inline)) void rk4_n(const lane_pack *p, cons
 
 /* The transient's step (13 components, no window) with its size known to
  * the compiler, or any other. */
-static inline void rk4(const lane_pack *p, const consts *c, vd ta, vd tb, const vd *y, vd *out,
-                       vd *off)
+static inline __attribute__((always_inline)) void rk4(const lane_pack *p, const consts *c, vd ta,
+                                                      vd tb, const vd *y, vd *out, vd *off,
+                                                      const bool ext)
 {
     if (!p->window && p->dim == SPURDYN_STATE_DIM + 1)
-        rk4_n(p, c, ta, tb, y, out, off, SPURDYN_STATE_DIM + 1, false);
+        rk4_n(p, c, ta, tb, y, out, off, SPURDYN_STATE_DIM + 1, false, ext);
     else
-        rk4_n(p, c, ta, tb, y, out, off, p->dim, p->window);
+        rk4_n(p, c, ta, tb, y, out, off, p->dim, p->window, ext);
 }
 
-static int run(lane_pack *p, int steps)
+static inline __attribute__((always_inline)) int run_impl(lane_pack *p, int steps, const bool ext)
 {
     const int n = p->dim, ng = LANE_PAIRS + 1;
     consts c;
@@ -246,7 +258,7 @@ static int run(lane_pack *p, int steps)
     for (int q = 0; q < ng; q++)
         g0[q] = V(p->g0[q]);
     if (p->need_g0) {
-        events(p, &c, ta, y, g1);
+        events(p, &c, ta, y, g1, ext);
         const vm fresh = V(p->fresh) != 0.0;
         for (int q = 0; q < ng; q++)
             g0[q] = sel(fresh, g1[q], g0[q]);
@@ -259,8 +271,8 @@ static int run(lane_pack *p, int steps)
     vd off;
     for (;; s++) {
         off = splat(0.0);
-        rk4(p, &c, ta, tb, y, trial, &off);
-        events(p, &c, tb, trial, g1);
+        rk4(p, &c, ta, tb, y, trial, &off, ext);
+        events(p, &c, tb, trial, g1, ext);
         if (s + 1 >= steps)
             break;
         /* first_crossing's test: a sign change of any event */
@@ -271,7 +283,7 @@ static int run(lane_pack *p, int steps)
             break;
         if (observing) { /* the step's outputs, or the driver observes it */
             vd oo = splat(0.0);
-            outputs_at(p, &c, tb, trial, &p->run_out[s], &oo);
+            outputs_at(p, &c, tb, trial, &p->run_out[s], &oo, ext);
             const vm seg_end = ~(vfabs(V(p->obs_hi) - tb) >= V(p->obs_tol));
             if (any_lane(((oo != 0.0) | seg_end) & observe))
                 break;
@@ -301,6 +313,11 @@ static int run(lane_pack *p, int steps)
     return s;
 }
 
+static int run(lane_pack *p, int steps)
+{
+    return p->ext ? run_impl(p, steps, true) : run_impl(p, steps, false);
+}
+
 static void commit(lane_pack *p)
 {
     const vm m = V(p->commit) != 0.0;
@@ -315,7 +332,10 @@ static void output(lane_pack *p)
     vd y[SPURDYN_STATE_DIM], off = splat(0.0);
     for (int i = 0; i < SPURDYN_STATE_DIM; i++)
         y[i] = V(p->y[i]);
-    outputs_at(p, &c, V(p->tb), y, &p->out, &off);
+    if (p->ext)
+        outputs_at(p, &c, V(p->tb), y, &p->out, &off, true);
+    else
+        outputs_at(p, &c, V(p->tb), y, &p->out, &off, false);
     W(p->out_offgrid) = off;
 }
 
