@@ -25,6 +25,8 @@
   contact limits find a linear load ramp's zero.
 - Without gmsh or ccx the tool refuses with the package to install (exit
   1); bad options exit 2.
+- The family driver: members, bores, its table from case A's summary, and
+  a member spurdyn refuses (undercut) listed with the reason.
 """
 import math
 import os
@@ -258,11 +260,47 @@ r = subprocess.run([sys.executable, tool, "--out", "/tmp/x", "--positions", "2"]
                    capture_output=True, text=True)
 ok(r.returncode == 2 and "--positions" in r.stderr, "--positions 2 is refused (exit 2)")
 
-# --- a coarse run, where gmsh and CalculiX are installed --------------------
+# --- the family driver (tools/fe_family.py) --------------------------------
+import csv  # noqa: E402
 import json  # noqa: E402
 import shutil  # noqa: E402
 import tempfile  # noqa: E402
+import fe_family  # noqa: E402
 
+ok(fe_family.parse_members("17:0.25,20:0") == [(17, 0.25), (20, 0.0)],
+   "family members parse as z1:x1 pairs")
+try:
+    fe_family.parse_members("17-0.25")
+    ok(False, "a member without z1:x1 is refused")
+except fe_reference.Failure as e:
+    ok(e.status == 2, "a member without z1:x1 is refused (exit 2: %s)" % e)
+ok(fe_family.bore_of(30, "scaled") == 18.0 and fe_family.bore_of(30, "fixed") == 12.0,
+   "a scaled bore grows with the pinion's pitch radius (z1 30: 18 mm), a fixed one stays 12 mm")
+with open(os.path.join(ROOT, "results", "fe-case-a", "fe_summary.json")) as f:
+    case_a = json.load(f)
+rows = fe_family.summary_rows("z20-x0-fixed", 20, 0.0, 12.0, case_a)
+k_fe = case_a["torques"][0]["mean_mesh_stiffness_fe_N_per_m"]
+ok(len(rows) == 2 and rows[0]["model_over_fe"] == case_a["torques"][0]["mean_stiffness_model_over_fe"]
+   and abs(rows[0]["iso_over_fe"] * k_fe - case_a["iso_mesh_stiffness_N_per_m"]) < 1e-6 * k_fe,
+   "a member's rows carry its summary's ratios, ISO's over the FE mean (case A %.3f)" %
+   rows[0]["iso_over_fe"])
+lines = fe_family.table(rows + [{"z1": 17, "x1": -0.15, "bore1_mm": 12.0,
+                                  "status": "refused (undercut)"}]).splitlines()
+ok(len(lines) == 5 and "refused (undercut)" in lines[-1] and "1.010" in lines[2],
+   "the family table: a line per member and torque, a refused member with its reason")
+out = tempfile.mkdtemp(prefix="spurdyn-fe-family-")
+r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "fe_family.py"), "--out", out,
+                    "--members", "17:-0.15", "--bores", "fixed", "--spurdyn", SPURDYN, "--quiet"],
+                   capture_output=True, text=True)
+with open(os.path.join(out, "family.csv")) as f:
+    fam = list(csv.DictReader(f))
+ok(r.returncode == 0 and len(fam) == 1 and fam[0]["status"].startswith("refused (")
+   and "undercut" in fam[0]["status"] and not os.path.exists(os.path.join(out, fam[0]["member"])),
+   "an undercut member (z1 17, x1 -0.15) is listed as refused with spurdyn's reason, not solved "
+   "(%s)" % (fam[0]["status"] if fam else r.stderr.strip()))
+shutil.rmtree(out, ignore_errors=True)
+
+# --- a coarse run, where gmsh and CalculiX are installed --------------------
 if shutil.which("gmsh") and shutil.which("ccx"):
     out = tempfile.mkdtemp(prefix="spurdyn-fe-test-")
     r = subprocess.run([sys.executable, tool, "--out", out, "--spurdyn", SPURDYN, "--positions",
