@@ -12,10 +12,9 @@
  * - the low-speed dynamic factor: with rigid entry the new pair's force
  *   jumps and K_d stays far above 1; with extended contact it falls towards
  *   ISO 6336-1's K_v, which is within 1 % of 1 this far below resonance;
- * - the energy balance over a steady window (input = dissipated +
- *   parametric + excitation + separation);
- * - the fixed-step RK4 against GSL's adaptive rk8pd;
- * - shooting's periodic orbit against the transient's;
+ * - shooting's periodic orbit against the transient's (the energy balance
+ *   and the fixed step against the adaptive solver are tests/test_model.c's,
+ *   which include designs with extended contact);
  * - vanishing load: the difference to rigid entry shrinks with the load. */
 #include <math.h>
 #include <stdlib.h>
@@ -148,7 +147,10 @@ static void quasi_static(void)
        me, we);
 }
 
-static void energy_and_solvers(void)
+/* Shooting's periodic orbit against the transient's, where the corners'
+ * contact makes the period map nonlinear (the corner closes at a time the
+ * state decides). */
+static void shooting(void)
 {
     static const char *const cases[2][6] = {{"mesh.extended_contact=true", NULL},
                                             {"mesh.extended_contact=true", "relief.type=tip",
@@ -159,38 +161,17 @@ static void energy_and_solvers(void)
         design d;
         design_make(&d, cases[c]);
         spurdyn_sim_settings s = d.c.sim;
-        s.energy = true;
-        spurdyn_sim_result r, a, b;
-        spurdyn_simulate(d.model, &s, NULL, &r, NULL, NULL);
-        double bal = (r.work[0] - r.work[1] - r.work[2] - r.work[3] - r.work[4]) / r.work[1];
-        ok(fabs(bal) < 5e-3,
-           "%s, extended contact: input %.3g J = dissipated %.4g J + parametric %.4g J + "
-           "excitation %.4g J + separation %.3g J (residual %.2g of the dissipation)",
-           names[c], r.work[0], r.work[1], r.work[2], r.work[3], r.work[4], bal);
-        s = d.c.sim;
-        spurdyn_status s1 = spurdyn_simulate(d.model, &s, NULL, &a, NULL, NULL);
-        s.solver.method = SPURDYN_SOLVER_ADAPTIVE;
-        s.solver.rtol = 1e-10;
-        spurdyn_status s2 = spurdyn_simulate(d.model, &s, NULL, &b, NULL, NULL);
-        double worst = fabs(a.rms_accel[0] - b.rms_accel[0]) / b.rms_accel[0];
-        for (int k = 0; k < 3; k++)
-            worst =
-                fmax(worst, fabs(a.mesh_harmonics[k] - b.mesh_harmonics[k]) / b.mesh_harmonics[k]);
-        ok(s1 == SPURDYN_OK && s2 == SPURDYN_OK && a.converged && b.converged && worst < 5e-3,
-           "  RK4 (defaults) and adaptive rk8pd (rtol 1e-10) agree within %.2g (RMS %.4f / "
-           "%.4f m/s^2)",
-           worst, a.rms_accel[0], b.rms_accel[0]);
-        s = d.c.sim;
         s.shooting = true;
-        spurdyn_sim_result sh;
+        spurdyn_sim_result sh, tr;
         spurdyn_status s3 = spurdyn_simulate(d.model, &s, NULL, &sh, NULL, NULL);
         s.shooting = false;
-        spurdyn_sim_result tr;
         spurdyn_status s4 = spurdyn_simulate(d.model, &s, NULL, &tr, NULL, NULL);
         const double dsh = fabs(sh.rms_accel[0] - tr.rms_accel[0]) / tr.rms_accel[0];
         ok(s3 == SPURDYN_OK && s4 == SPURDYN_OK && sh.shooting == SPURDYN_SHOOTING_ACCEPTED &&
                dsh < 1e-3,
-           "  shooting's orbit gives the transient's RMS within 0.1 %% (%.2g)", dsh);
+           "%s, extended contact: shooting's orbit gives the transient's RMS within 0.1 %% "
+           "(%.2g)",
+           names[c], dsh);
         design_free(&d);
     }
 }
@@ -227,7 +208,7 @@ int main(void)
 {
     corner_gap();
     quasi_static();
-    energy_and_solvers();
+    shooting();
     vanishing_load();
     return done_testing();
 }

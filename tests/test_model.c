@@ -222,14 +222,22 @@ static void rk4_order(void)
 
 static void rk4_vs_adaptive(void)
 {
-    static const char *const cases[4][4] = {
+    static const char *const cases[6][5] = {
         {"study.name=healthy", NULL},
         {"relief.type=tip", "relief.amount_um=10", NULL},
         {"errors.profile_um=10", "errors.variation=0.5", "errors.seed=3", NULL},
         {"defect.enabled=true", NULL},
+        {"mesh.extended_contact=true", NULL},
+        {"mesh.extended_contact=true", "relief.type=tip", "relief.amount_um=14",
+         "operation.torque_Nm=30", NULL},
     };
-    static const char *names[4] = {"healthy", "tip relief", "profile errors", "pitting"};
-    for (int c = 0; c < 4; c++) {
+    static const char *names[6] = {"healthy",
+                                   "tip relief",
+                                   "profile errors",
+                                   "pitting",
+                                   "contact outside the path",
+                                   "contact outside the path, 14 um tip relief at 30 N m"};
+    for (int c = 0; c < 6; c++) {
         design d;
         design_make(&d, cases[c]);
         spurdyn_sim_result a, b;
@@ -254,13 +262,18 @@ static void rk4_vs_adaptive(void)
 
 static void energy(void)
 {
-    static const char *const cases[3][4] = {
+    static const char *const cases[5][5] = {
         {"study.name=a", NULL},
         {"relief.type=tip", "relief.amount_um=10", NULL},
-        {"relief.type=tip", "relief.amount_um=14", "operation.torque_Nm=30", NULL}};
-    static const char *names[3] = {"case A", "tip relief 10 um",
-                                   "tip relief 14 um at 30 N m (pairs separate)"};
-    for (int c = 0; c < 3; c++) {
+        {"relief.type=tip", "relief.amount_um=14", "operation.torque_Nm=30", NULL},
+        {"mesh.extended_contact=true", NULL},
+        {"mesh.extended_contact=true", "relief.type=tip", "relief.amount_um=14",
+         "operation.torque_Nm=30", NULL}};
+    static const char *names[5] = {"case A", "tip relief 10 um",
+                                   "tip relief 14 um at 30 N m (pairs separate)",
+                                   "case A with contact outside the path",
+                                   "tip relief 14 um at 30 N m with contact outside the path"};
+    for (int c = 0; c < 5; c++) {
         design d;
         design_make(&d, cases[c]);
         spurdyn_sim_settings s = d.c.sim;
