@@ -88,6 +88,7 @@ assert list(rows[0].keys()) == ['t_s', 'accel_pinion_m_s2', 'accel_gear_m_s2', '
 t = [float(r['t_s']) for r in rows]
 assert abs((t[-1] - t[0]) - 0.04) < 1e-9, t[-1] - t[0]"
 check "  figures, the phase portrait included" bash -c "cd '$work/sim' && test -s accel.png && test -s dte.svg && test -s phase.png && test -s summary.json"
+check "simulate says when pairs touch outside the path" bash -c "'$SPURDYN' simulate --set mesh.extended_contact=true | head -1 | grep -q 'contact outside the path'"
 check "simulate --energy reports the balance" bash -c "'$SPURDYN' simulate --json --energy | python3 -c '
 import json, sys; e = json.load(sys.stdin)[\"energy\"]
 assert abs(e[\"input_J\"] - e[\"dissipated_J\"] - e[\"parametric_J\"] - e[\"excitation_J\"] - e[\"separation_J\"]) < 5e-3 * e[\"dissipated_J\"]'"

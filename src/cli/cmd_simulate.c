@@ -105,9 +105,10 @@ done:
 static void print_text(const cli_design *d, const spurdyn_sim_result *r)
 {
     const spurdyn_case *c = &d->cfg.base;
-    printf("spurdyn simulate: %s  (%.6g rpm, %.6g N m, %s)\n\n", c->name,
+    printf("spurdyn simulate: %s  (%.6g rpm, %.6g N m, %s%s)\n\n", c->name,
            c->speed * 60 / (2 * M_PI), c->torque,
-           c->sim.solver.method == SPURDYN_SOLVER_RK4 ? "RK4" : "adaptive rk8pd");
+           c->sim.solver.method == SPURDYN_SOLVER_RK4 ? "RK4" : "adaptive rk8pd",
+           c->mesh.extended_contact ? ", contact outside the path" : "");
     if (c->sim.solver.method == SPURDYN_SOLVER_RK4)
         printf("  steps per mesh period           %d (omega_max h = %.3g rad; check: relative "
                "error %.2g), %d reported\n",
