@@ -17,8 +17,8 @@
  *                   KRW0(s, j), KRW1(s, j)  relief amount x flank of branch E, A
  *                   KOFF(s, j)              profile error
  *                   KIN(s, j)               pair j in mesh (a KM)
- *                   KJ0(s)                  the first slot that can be in mesh (int)
- *                                           with ext
+ *                   KJ0(s)                  the first slot that can be in mesh (an
+ *                                           int, read only with ext)
  *                   KPULSE_AT(s, j)         the pulse pit acts on pair j (a KM)
  *   KPAIR(row, j, f) field f of pair j of a grid row: 0 k, 1 and 2 the relief
  *                   branch at E (value, slope), 3 and 4 at A, 5 and 6 the
@@ -178,7 +178,8 @@ static inline __attribute__((always_inline)) KT KFN(chebyshev)(const KT *c, KT x
  * 0 on the path). */
 static inline __attribute__((always_inline)) KT KFN(corner_gap)(const KC *c, KT roll)
 {
-    const KM before = roll<c->path_A, after = roll> c->path_E;
+    const KM before = roll < c->path_A;
+    const KM after = roll > c->path_E;
     KT gap = KSPLAT(0.0);
     if (KANY(before)) {
         const KT d = c->path_A - roll;

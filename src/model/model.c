@@ -125,7 +125,9 @@ static double corner_distance(const corner_side *c, double gap, double hi)
 
 /* Extended contact's setup: on each side the series of the corner gap
  * over d^2 (Chebyshev, on the roll distance d where the gap stays below
- * GAP_FIT_MAX and the corner on the other flank) and the reach. */
+ * GAP_FIT_MAX and the corner on the other flank) and the reach (none on a
+ * side whose path ends at a form circle rather than a tip circle: there
+ * the corner would meet the fillet, which is not modelled). */
 static spurdyn_status extended_setup(spurdyn_model *m, const spurdyn_contact *contact,
                                      spurdyn_diagnostic *diag)
 {
@@ -142,16 +144,11 @@ static spurdyn_status extended_setup(spurdyn_model *m, const spurdyn_contact *co
         gsl_cheb_free(dcs);
         return SPURDYN_ERR_NOMEM;
     }
-    spurdyn_status st = SPURDYN_OK;
-    for (int side = 0; side < 2 && !st; side++) {
+    for (int side = 0; side < 2; side++) {
         corner_side c = {g, side};
         const double fit = corner_distance(&c, GAP_FIT_MAX, m->pb);
-        if (!(fit > 0.0)) {
-            st = spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNSUPPORTED, "mesh.extended_contact",
-                                        "the %s tip corner leaves the other flank at once",
-                                        side ? "pinion's" : "gear's");
-            break;
-        }
+        if (!(fit > 0.0))
+            continue; /* the path ends at a form circle: the corner meets no flank beyond */
         gsl_function F = {corner_gap_over_d2, &c};
         gsl_cheb_init(cs, &F, 0.0, fit);
         gsl_cheb_calc_deriv(dcs, cs);
@@ -165,8 +162,6 @@ static spurdyn_status extended_setup(spurdyn_model *m, const spurdyn_contact *co
     }
     gsl_cheb_free(cs);
     gsl_cheb_free(dcs);
-    if (st)
-        return st;
     m->lead = 1;
     m->np = (int)floor((m->E + m->reach[1] - (m->A - m->pb)) / m->pb) + 1;
     if (m->np > MAX_PAIRS)
