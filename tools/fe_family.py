@@ -16,6 +16,7 @@ Writes DIR/<member>/ (fe_reference's outputs), DIR/family.csv (a row per
 member and torque) and DIR/family.md (the table)."""
 import argparse
 import csv
+import io
 import json
 import os
 import re
@@ -100,16 +101,26 @@ def table(rows):
     return "\n".join(out) + "\n"
 
 
-def reusable(path, args):
-    """The member's summary if it was solved with these mesh options."""
+def reusable(path, args, torques):
+    """The member's summary if it was solved at these torques and positions
+    (and mesh size, if given)."""
     try:
         with open(path) as f:
             s = json.load(f)
-    except (OSError, ValueError):
+        solved = sorted(t["torque_Nm"] for t in s["torques"])
+    except (OSError, ValueError, KeyError, TypeError):
         return None
-    same = s.get("positions") == args.positions and (
+    same = solved == torques and s.get("positions") == args.positions and (
         args.mesh_size is None or abs(s.get("mesh_size_mm", 0) - args.mesh_size) < 1e-12)
     return s if same else None
+
+
+def write_atomic(path, text):
+    """path's new content, in place only once it is whole."""
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 def main(argv):
@@ -124,13 +135,18 @@ def main(argv):
                     help="the pinion's bore: case A's 12 mm, grown with the pinion, or both")
     ap.add_argument("--torques", help="pinion torques [N m] (default: case A's 100)",
                     default="100")
-    ap.add_argument("--positions", type=int, default=24)
+    ap.add_argument("--positions", type=int, default=24,
+                    help="pinion positions over one mesh cycle per member (default 24)")
     ap.add_argument("--mesh-size", type=float, help="as fe_reference.py's (default module/150)")
     ap.add_argument("--jobs", type=int, help="as fe_reference.py's")
     ap.add_argument("--spurdyn", help="spurdyn executable (default: build/src/spurdyn)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     members = parse_members(args.members)
+    try:
+        torques = sorted(set(float(t) for t in args.torques.split(",")))
+    except ValueError:
+        raise Failure(2, "--torques %r is not a list of numbers" % args.torques)
     bores = ("fixed", "scaled") if args.bores == "both" else (args.bores,)
     exe = spurdyn_command(args.spurdyn)
     os.makedirs(args.out, exist_ok=True)
@@ -141,7 +157,7 @@ def main(argv):
             if b == "scaled" and "fixed" in bores and bore == bore_of(z1, "fixed"):
                 continue  # z1 = 20: the scaled bore is the fixed one
             folder = os.path.join(args.out, name)
-            summary = reusable(os.path.join(folder, "fe_summary.json"), args)
+            summary = reusable(os.path.join(folder, "fe_summary.json"), args, torques)
             if summary is None:
                 sets = ["gear.z1=%d" % z1, "gear.x1=%.17g" % x1, "gear.bore_radius1_mm=%.17g" % bore]
                 try:  # spurdyn refuses a design it cannot cut (status 2: bad input)
@@ -163,15 +179,15 @@ def main(argv):
                 else:
                     print("fe family: %s" % name, file=sys.stderr, flush=True)
                 fe_reference.main(sub)
-                summary = reusable(os.path.join(folder, "fe_summary.json"), args)
+                summary = reusable(os.path.join(folder, "fe_summary.json"), args, torques)
             rows += summary_rows(name, z1, x1, bore, summary)
-    with open(os.path.join(args.out, "family.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k, "") for k in COLUMNS})
-    with open(os.path.join(args.out, "family.md"), "w") as f:
-        f.write(table(rows))
+    text = io.StringIO()
+    w = csv.DictWriter(text, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: r.get(k, "") for k in COLUMNS})
+    write_atomic(os.path.join(args.out, "family.csv"), text.getvalue())
+    write_atomic(os.path.join(args.out, "family.md"), table(rows))
     if not args.quiet:
         print("fe family: wrote %s" % args.out, file=sys.stderr)
     return 0
