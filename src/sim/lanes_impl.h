@@ -47,12 +47,13 @@ typedef struct consts {
     long gap_offset; /* of a row's corner gap fields from the row (lane_pack) */
 } consts;
 
-static inline void load_consts(const lane_pack *p, consts *c)
+static inline __attribute__((always_inline)) void load_consts(const lane_pack *p, consts *c,
+                                                              const bool ext)
 {
 #define CONST_LOAD(f, value) c->f = V(p->f);
     SPURDYN_LANE_FIELDS(CONST_LOAD)
 #undef CONST_LOAD
-    for (int side = 0; side < 2 && p->ext; side++)
+    for (int side = 0; side < 2 && ext; side++) /* read only with extended contact */
         for (int k = 0; k < SPURDYN_GAP_TERMS; k++)
             c->gap_coef[side][k] = V(p->gap_coef[side][k]);
     c->cycle = V(p->cycle);
@@ -248,7 +249,7 @@ static inline __attribute__((always_inline)) int run_impl(lane_pack *p, int step
 {
     const int n = p->dim, ng = LANE_PAIRS + 1;
     consts c;
-    load_consts(p, &c);
+    load_consts(p, &c, ext);
     /* the state and trial, events at both ends: swapped, not copied, on commit */
     vd ybuf[2][LANE_DIM], gbuf[2][LANE_PAIRS + 1];
     vd *y = ybuf[0], *trial = ybuf[1], *g0 = gbuf[0], *g1 = gbuf[1];
@@ -313,9 +314,22 @@ static inline __attribute__((always_inline)) int run_impl(lane_pack *p, int step
     return s;
 }
 
+/* The kernel with and without contact outside the path, each its own
+ * frame, so that the stack holds one of them at a time (sanitised debug
+ * builds do not share the two instances' slots). */
+static __attribute__((noinline)) int run_rigid(lane_pack *p, int steps)
+{
+    return run_impl(p, steps, false);
+}
+
+static __attribute__((noinline)) int run_extended(lane_pack *p, int steps)
+{
+    return run_impl(p, steps, true);
+}
+
 static int run(lane_pack *p, int steps)
 {
-    return p->ext ? run_impl(p, steps, true) : run_impl(p, steps, false);
+    return p->ext ? run_extended(p, steps) : run_rigid(p, steps);
 }
 
 static void commit(lane_pack *p)
@@ -328,7 +342,7 @@ static void commit(lane_pack *p)
 static void output(lane_pack *p)
 {
     consts c;
-    load_consts(p, &c);
+    load_consts(p, &c, p->ext);
     vd y[SPURDYN_STATE_DIM], off = splat(0.0);
     for (int i = 0; i < SPURDYN_STATE_DIM; i++)
         y[i] = V(p->y[i]);
