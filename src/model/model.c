@@ -187,7 +187,7 @@ static double extended_max_stiffness(const spurdyn_model *m, double table_max)
         for (int j = 0; j < m->np; j++) {
             const double s = m->lane.slot_roll + (i / 1024.0 + j) * m->pb;
             if (s >= m->A - m->reach[0] && s <= m->E + m->reach[1])
-                sum += spurdyn_mesh_view_pair(&m->kview, fmin(fmax(s, m->A), m->E), &dk);
+                sum += spurdyn_mesh_view_pair(&m->kview, model_held_roll(m, s), &dk);
         }
         k_max = fmax(k_max, sum);
     }
@@ -440,7 +440,7 @@ void model_set_segment(spurdyn_model_run *run, double t_mid)
          * (outside the path: the end's). */
         double dk;
         double s_mid = s0 + (f + j) * m->pb;
-        const double held = s_mid < m->A ? m->A : (s_mid > m->E ? m->E : s_mid);
+        const double held = model_held_roll(m, s_mid);
         run->seg_kpiece[j] = spurdyn_mesh_view_pair(&m->kview, held, &dk);
         /* Relief weights on this segment (decided at its midpoint, so a
          * stage on a kink never takes the wrong side). */

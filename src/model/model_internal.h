@@ -113,6 +113,13 @@ typedef struct general_seg {
                                                     rate [m/s] per pair (with measured) */
 } general_seg;
 
+/* roll held to the path of contact: outside it a pair keeps the stiffness,
+ * relief and measured curves of the path's end. */
+static inline double model_held_roll(const spurdyn_model *m, double roll)
+{
+    return roll < m->A ? m->A : (roll > m->E ? m->E : roll);
+}
+
 /* The tooth (mesh count) of slot j's pair in the run's segment. */
 static inline long model_slot_tooth(const spurdyn_model_run *run, int j)
 {
@@ -235,7 +242,7 @@ static inline void model_pair_row(const spurdyn_model *m, double roll, double r[
 {
     /* outside the path (extended contact): the end's stiffness and relief,
      * held, and the corner gap d^2 P(d), whose slope is 2 d P + d^2 P' */
-    const double held = roll < m->A ? m->A : (roll > m->E ? m->E : roll);
+    const double held = model_held_roll(m, roll);
     r[0] = spurdyn_mesh_view_pair(&m->kview, held, &r[1]);
     spurdyn_relief_view_branches(&m->rview, held, r + 2);
     r[6] = r[7] = 0.0;

@@ -123,6 +123,14 @@ static inline __attribute__((always_inline)) int rhs_fast(spurdyn_model_run *run
     return 0;
 }
 
+/* rhs_fast with the model's extended contact a constant of each instance. */
+static inline __attribute__((always_inline)) int rhs_fast_model(spurdyn_model_run *run, double t,
+                                                                const double *y, double *dydt)
+{
+    const spurdyn_model *m = run->model;
+    return m->extended ? rhs_fast(run, m, t, y, dydt, true) : rhs_fast(run, m, t, y, dydt, false);
+}
+
 /* Everything rhs_fast does not cover. Kept out of line so the fast entry
  * below stays a small function without this one's register spills. */
 static __attribute__((noinline)) int rhs_general(spurdyn_model_run *run, double t, const double *y,
@@ -214,8 +222,7 @@ int spurdyn_model_rhs(double t, const double *y, double *dydt, void *ctx)
     spurdyn_model_run *run = ctx;
     if (!run->seg_valid)
         model_set_segment(run, t);
-    if (fast_case(run, run->model) &&
-        rhs_fast(run, run->model, t, y, dydt, run->model->extended) == 0)
+    if (fast_case(run, run->model) && rhs_fast_model(run, t, y, dydt) == 0)
         return 0;
     return rhs_general(run, t, y, dydt);
 }
@@ -229,7 +236,7 @@ int model_rhs_cached(double t, const double *y, double *dydt, void *ctx)
     spurdyn_model_run *run = ctx;
     if (!run->seg_valid)
         model_set_segment(run, t);
-    const bool fast = run->model->extended ? rhs_fast(run, run->model, t, y, dydt, true) == 0
-                                           : rhs_fast(run, run->model, t, y, dydt, false) == 0;
-    return fast ? 0 : rhs_general(run, t, y, dydt);
+    if (rhs_fast_model(run, t, y, dydt) == 0)
+        return 0;
+    return rhs_general(run, t, y, dydt);
 }
