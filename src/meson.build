@@ -5,6 +5,7 @@ spurdyn_sources = files(
   'geometry/geometry.c',
   'mesh/stiffness.c',
   'mesh/table.c',
+  'mesh/fe_table.c',
   'contact/contact.c', 'contact/measured.c',
   'study/keys.c',
   'study/study.c',

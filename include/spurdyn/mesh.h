@@ -15,6 +15,9 @@
  *    (valid for 1 < eps_alpha < 2).
  *  - SPURDYN_STIFFNESS_CONSTANT: a constant mesh stiffness k shared equally by
  *    the pairs in contact (k / n per pair), for linear reference cases.
+ *  - SPURDYN_STIFFNESS_FE: a pair stiffness tabulated along the path by a
+ *    finite-element model of the real teeth (spurdyn_fe_stiffness), for
+ *    one fixed geometry, interpolated like the energy model's table.
  *
  * Positions are pinion roll lengths s from T1 (see geometry.h); a pair is in
  * contact for roll_A <= s <= roll_E. Stiffnesses in N/m, compliances in m/N.
@@ -33,7 +36,39 @@ typedef enum spurdyn_stiffness_model {
     SPURDYN_STIFFNESS_ENERGY = 0,
     SPURDYN_STIFFNESS_ISO = 1,
     SPURDYN_STIFFNESS_CONSTANT = 2,
+    SPURDYN_STIFFNESS_FE = 3,
 } spurdyn_stiffness_model;
+
+/* A pair stiffness tabulated along the path by finite elements, as parsed
+ * from its CSV text (written by the finite-element tool):
+ *
+ *   # geometry_hash = 0123456789abcdef     (spurdyn_mesh_geometry_hash)
+ *   # torque_Nm = 100                      (the load it was computed at)
+ *   roll_mm,pair_stiffness_N_per_m
+ *   2.6727,1.50e8
+ *   ...
+ *
+ * Other '#' lines are comments. Rolls (pinion roll length from T1) strictly
+ * increase; at least 5 rows; stiffnesses positive. The stiffness of a pair
+ * is its load over the loaded static TE, taken from an unrelieved model. */
+typedef struct spurdyn_fe_stiffness spurdyn_fe_stiffness;
+
+#define SPURDYN_GEOMETRY_HASH_LEN 17 /* 16 hex digits and the terminating NUL */
+
+spurdyn_status spurdyn_fe_stiffness_parse(const char *csv, spurdyn_fe_stiffness **out,
+                                          spurdyn_diagnostic *diag);
+void spurdyn_fe_stiffness_free(spurdyn_fe_stiffness *f);
+const char *spurdyn_fe_stiffness_hash(const spurdyn_fe_stiffness *f);
+double spurdyn_fe_stiffness_torque(const spurdyn_fe_stiffness *f); /* [N m] */
+int spurdyn_fe_stiffness_points(const spurdyn_fe_stiffness *f);
+
+/* A fingerprint of what sets the stiffness of the tooth bodies: tooth
+ * numbers, module, pressure angle, face width, shifts, the basic rack
+ * (addendum, dedendum, tip radius), bores, Young's modulus and Poisson's
+ * ratio, and the tip diameters and centre distance they give. Relief,
+ * errors and the load are not part of it. FNV-1a (64 bit) of their values
+ * printed to 17 digits, as 16 lower-case hex digits. */
+void spurdyn_mesh_geometry_hash(const spurdyn_geometry *g, char out[SPURDYN_GEOMETRY_HASH_LEN]);
 
 typedef struct spurdyn_mesh_params {
     spurdyn_stiffness_model model; /* default ENERGY */
@@ -47,6 +82,9 @@ typedef struct spurdyn_mesh_params {
      * (spurdyn_geometry_extended_separation), with the pair stiffness and
      * relief at that end of the path. Default false: rigid entry. */
     bool extended_contact;
+    /* FE model: the tabulated pair stiffness, borrowed; its geometry hash
+     * must be the design's. NULL for the other models. */
+    const spurdyn_fe_stiffness *fe;
 } spurdyn_mesh_params;
 
 void spurdyn_mesh_params_defaults(spurdyn_mesh_params *p);
@@ -109,12 +147,19 @@ typedef struct spurdyn_mesh_view {
     spurdyn_stiffness_model model;
     double roll_A, roll_E, inv_h;
     int intervals;
-    const double *coef;                            /* ENERGY: 4 cubic coefficients per interval */
+    const double *coef; /* ENERGY, FE: 4 cubic coefficients per interval; NULL otherwise */
     double roll_B, roll_D, iso_single, iso_double; /* ISO */
     double constant, base_pitch;                   /* CONSTANT */
 } spurdyn_mesh_view;
 
 void spurdyn_mesh_table_view(const spurdyn_mesh_table *t, spurdyn_mesh_view *v);
+
+/* Whether the pair stiffness is a smooth cubic table (ENERGY, FE) rather
+ * than piecewise constant (ISO, CONSTANT). */
+static inline bool spurdyn_mesh_view_smooth(const spurdyn_mesh_view *v)
+{
+    return v->coef != NULL;
+}
 
 /* k(s) and dk/ds from a view; 0 outside [roll_A, roll_E]. */
 static inline double spurdyn_mesh_view_pair(const spurdyn_mesh_view *v, double roll,
@@ -123,7 +168,7 @@ static inline double spurdyn_mesh_view_pair(const spurdyn_mesh_view *v, double r
     *dk_droll = 0.0;
     if (!(roll >= v->roll_A && roll <= v->roll_E))
         return 0.0;
-    if (v->model == SPURDYN_STIFFNESS_ENERGY) {
+    if (v->coef) {
         double u = (roll - v->roll_A) * v->inv_h;
         int i = (int)u;
         if (i >= v->intervals)

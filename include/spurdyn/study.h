@@ -115,6 +115,15 @@ spurdyn_status spurdyn_study_copy(const spurdyn_study *s, spurdyn_study **out);
  * library reads no file): borrowed, kept by copies of the study, and given
  * to every case resolved from it (errors.measured). */
 void spurdyn_study_set_measured(spurdyn_study *s, const spurdyn_measured_profiles *m);
+/* The stiffness table of mesh.model = fe, read and parsed by the caller:
+ * borrowed like the measured curves (mesh.fe). */
+void spurdyn_study_set_fe_stiffness(spurdyn_study *s, const spurdyn_fe_stiffness *f);
+/* The geometry hash (spurdyn_mesh_geometry_hash) of the study's gear pair,
+ * which names its mesh.model = fe table; resolved as with the energy model,
+ * so no table needs to be loaded. Fails as spurdyn_study_resolve does. */
+spurdyn_status spurdyn_study_geometry_hash(const spurdyn_study *s,
+                                           char out[SPURDYN_GEOMETRY_HASH_LEN],
+                                           spurdyn_diagnostic *diag);
 
 /* Parses INI text of len bytes into s (on top of its current values). An
  * unknown section or key, a duplicate key, a malformed line, a NUL byte, a

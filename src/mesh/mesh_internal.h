@@ -20,4 +20,9 @@ double spurdyn_pair_compliance_q(const spurdyn_geometry *g, double roll,
                                  const spurdyn_quadrature *q, spurdyn_pair_compliance *out);
 double spurdyn_hertz_stiffness(const spurdyn_geometry *g);
 
+/* The FE table's pair stiffness at the n nodes roll_A + i h of the path
+ * (checks that the table belongs to g and covers the path). */
+spurdyn_status mesh_fe_nodes(const spurdyn_fe_stiffness *f, const spurdyn_geometry *g, double h,
+                             int n, double *k, spurdyn_diagnostic *diag);
+
 #endif

@@ -15,16 +15,21 @@ void spurdyn_mesh_params_defaults(spurdyn_mesh_params *p)
     p->constant_from_mean = true;
     p->constant_stiffness = 0.0;
     p->extended_contact = false;
+    p->fe = NULL;
 }
 
 spurdyn_status spurdyn_mesh_params_validate(const spurdyn_mesh_params *p, spurdyn_diagnostic *diag)
 {
     if (p->model != SPURDYN_STIFFNESS_ENERGY && p->model != SPURDYN_STIFFNESS_ISO &&
-        p->model != SPURDYN_STIFFNESS_CONSTANT)
+        p->model != SPURDYN_STIFFNESS_CONSTANT && p->model != SPURDYN_STIFFNESS_FE)
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "mesh.model",
-                                      "stiffness model %d is not energy (0), iso (1) or "
-                                      "constant (2)",
+                                      "stiffness model %d is not energy (0), iso (1), "
+                                      "constant (2) or fe (3)",
                                       (int)p->model);
+    if (p->model == SPURDYN_STIFFNESS_FE && !p->fe)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "mesh.model",
+                                      "the finite-element model needs its stiffness table "
+                                      "(spurdyn_fe_stiffness) and none was given");
     if (p->model == SPURDYN_STIFFNESS_CONSTANT && !p->constant_from_mean &&
         !(p->constant_stiffness >= 1.0 && p->constant_stiffness <= 1e13))
         return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "mesh.constant_stiffness",

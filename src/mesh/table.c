@@ -78,6 +78,25 @@ static void compute_summary(spurdyn_mesh_table *t)
     }
 }
 
+/* The energy model's pair stiffness at the n nodes roll_A + i h. */
+static spurdyn_status energy_nodes(const spurdyn_geometry *g, const spurdyn_mesh_params *p,
+                                   double h, int n, double *k, spurdyn_diagnostic *diag)
+{
+    spurdyn_quadrature q;
+    spurdyn_status st = spurdyn_quadrature_init(&q, p->quadrature_points);
+    if (st)
+        return st;
+    for (int i = 0; i < n; i++) {
+        k[i] = 1.0 / spurdyn_pair_compliance_q(g, g->roll_A + i * h, &q, NULL);
+        if (!(isfinite(k[i]) && k[i] > 0.0))
+            return spurdyn_diagnostic_set(diag, SPURDYN_ERR_NUMERIC, "mesh",
+                                          "pair stiffness at roll %.4f mm is %g: the tooth "
+                                          "geometry is degenerate",
+                                          (g->roll_A + i * h) * 1e3, k[i]);
+    }
+    return SPURDYN_OK;
+}
+
 spurdyn_status spurdyn_mesh_table_create(const spurdyn_geometry *g, const spurdyn_mesh_params *p,
                                          spurdyn_mesh_table **out, spurdyn_diagnostic *diag)
 {
@@ -136,7 +155,7 @@ spurdyn_status spurdyn_mesh_table_create(const spurdyn_geometry *g, const spurdy
         return SPURDYN_OK;
     }
 
-    if ((st = spurdyn_fillet_fit_validate(g, diag))) {
+    if (p->model == SPURDYN_STIFFNESS_ENERGY && (st = spurdyn_fillet_fit_validate(g, diag))) {
         free(t);
         return st;
     }
@@ -146,26 +165,19 @@ spurdyn_status spurdyn_mesh_table_create(const spurdyn_geometry *g, const spurdy
     t->inv_h = 1.0 / t->h;
     t->coef = malloc(sizeof(double) * 4 * (size_t)t->intervals);
     double *k = malloc(sizeof(double) * 2 * (size_t)n);
-    spurdyn_quadrature q;
-    if (!t->coef || !k || (st = spurdyn_quadrature_init(&q, p->quadrature_points))) {
+    if (!t->coef || !k) {
         free(k);
         spurdyn_mesh_table_destroy(t);
-        return st ? st : SPURDYN_ERR_NOMEM;
+        return SPURDYN_ERR_NOMEM;
+    }
+    st = p->model == SPURDYN_STIFFNESS_FE ? mesh_fe_nodes(p->fe, g, t->h, n, k, diag)
+                                          : energy_nodes(g, p, t->h, n, k, diag);
+    if (st) {
+        free(k);
+        spurdyn_mesh_table_destroy(t);
+        return st;
     }
     double *d = k + n;
-    for (int i = 0; i < n; i++) {
-        double c = spurdyn_pair_compliance_q(g, g->roll_A + i * t->h, &q, NULL);
-        k[i] = 1.0 / c;
-        if (!(isfinite(k[i]) && k[i] > 0.0)) {
-            double bad = k[i];
-            free(k);
-            spurdyn_mesh_table_destroy(t);
-            return spurdyn_diagnostic_set(diag, SPURDYN_ERR_NUMERIC, "mesh",
-                                          "pair stiffness at roll %.4f mm is %g: the tooth "
-                                          "geometry is degenerate",
-                                          (g->roll_A + i * t->h) * 1e3, bad);
-        }
-    }
     node_slopes(k, n, t->h, d);
     for (int i = 0; i < t->intervals; i++) {
         double k0 = k[i], k1 = k[i + 1], d0 = d[i] * t->h, d1 = d[i + 1] * t->h;

@@ -164,7 +164,7 @@ static inline __attribute__((always_inline)) void general_pair(const general_seg
     else
         model_pair_row(m, m->lane.slot_roll + (s->f + j) * m->pb, own);
     double k = cj[0], dk = cj[1];
-    if (m->kview.model != SPURDYN_STIFFNESS_ENERGY) {
+    if (!spurdyn_mesh_view_smooth(&m->kview)) {
         k = run->seg_kpiece[j];
         dk = 0.0;
     }

@@ -72,7 +72,7 @@ spurdyn_status model_fastest_rate(const spurdyn_model *m, double k_max, double *
     spurdyn_status st = largest_eigenvalue(M, C, K, &rate);
     if (m->pulse)
         rate = fmax(rate, hypot(m->pulse_wd, m->pulse_decay));
-    if (m->kview.model == SPURDYN_STIFFNESS_ENERGY) {
+    if (spurdyn_mesh_view_smooth(&m->kview)) {
         const double v = m->rb1 * m->Omega;
         for (int i = 0; i <= 64; i++) {
             double dk, s = m->A + (m->E - m->A) * i / 64.0;

@@ -87,7 +87,7 @@ static inline bool fast_case(const spurdyn_model_run *run, const spurdyn_model *
         run->aux == SPURDYN_AUX_RMS1 || (run->aux == (SPURDYN_AUX_RMS | SPURDYN_AUX_HARMONICS) &&
                                          run->trig && run->integer_harmonics);
     return aux_ok && run->cache_n && !m->has_ecc && !m->area && !m->measured &&
-           m->kview.model == SPURDYN_STIFFNESS_ENERGY;
+           spurdyn_mesh_view_smooth(&m->kview);
 }
 
 static inline __attribute__((always_inline)) int rhs_fast(spurdyn_model_run *run,

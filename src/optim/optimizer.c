@@ -21,6 +21,14 @@ spurdyn_status spurdyn_optimizer_create(const spurdyn_case *base, const spurdyn_
     spurdyn_status st = spurdyn_optim_params_validate(p, diag);
     if (st)
         return st;
+    if (base->mesh.model == SPURDYN_STIFFNESS_FE &&
+        (p->vary[SPURDYN_VAR_X1] || p->vary[SPURDYN_VAR_X2]))
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_UNSUPPORTED,
+                                      p->vary[SPURDYN_VAR_X1] ? "optimise.vary_x1"
+                                                              : "optimise.vary_x2",
+                                      "a shift changes the tooth bodies, and mesh.model = fe "
+                                      "holds one geometry's finite-element stiffness: fix the "
+                                      "shifts, or search them with the energy model");
     spurdyn_optimizer *o = calloc(1, sizeof *o);
     if (!o)
         return SPURDYN_ERR_NOMEM;

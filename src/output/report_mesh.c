@@ -24,8 +24,11 @@ char *spurdyn_mesh_report_json(const spurdyn_case *c, const spurdyn_case_model *
     json_object_set_new(o, "schema_version", json_integer(SPURDYN_SCHEMA_VERSION));
     json_object_set_new(o, "spurdyn_version", json_string(SPURDYN_VERSION_STRING));
     json_object_set_new(o, "study", json_string(c->name));
-    json_object_set_new(o, "stiffness_model",
-                        json_string(c->mesh.model == SPURDYN_STIFFNESS_ISO ? "iso" : "energy"));
+    static const char *const models[] = {"energy", "iso", "constant", "fe"};
+    json_object_set_new(o, "stiffness_model", json_string(models[c->mesh.model]));
+    if (c->mesh.model == SPURDYN_STIFFNESS_FE)
+        json_object_set_new(o, "fe_stiffness_torque_Nm",
+                            json_real(spurdyn_fe_stiffness_torque(c->mesh.fe)));
     json_object_set_new(o, "contact_ratio", json_real(g->contact_ratio));
     json_object_set_new(o, "mean_mesh_stiffness", json_real(r->stiffness.mean));
     json_object_set_new(o, "min_mesh_stiffness", json_real(r->stiffness.min));
@@ -62,6 +65,9 @@ char *spurdyn_mesh_report_json(const spurdyn_case *c, const spurdyn_case_model *
     json_object_set_new(o, "relief_specification", report_relief_json(&c->relief, g));
 
     json_t *geo = json_object();
+    char hash[SPURDYN_GEOMETRY_HASH_LEN];
+    spurdyn_mesh_geometry_hash(g, hash);
+    json_object_set_new(geo, "hash", json_string(hash));
     json_object_set_new(geo, "working_pressure_angle_deg",
                         json_real(g->working_pressure_angle * 180.0 / M_PI));
     json_object_set_new(geo, "centre_distance_mm", json_real(g->centre_distance * 1e3));

@@ -75,8 +75,11 @@ extern const char *const spurdyn_choices_window[];
     X(GEAR_SA_MIN, "gear", "min_tip_thickness_coef", REAL, "", 0, 1, "0.25", NULL,                 \
       "smallest allowed tip thickness s_a / m (pointed-tip check)")                                \
     X(MESH_MODEL, "mesh", "model", CHOICE, "", 0, 0, "energy", spurdyn_choices_model,              \
-      "pair stiffness model: energy (potential energy + Sainsot fillet + Hertz), iso (ISO "        \
-      "6336-1 c', c_gamma_alpha) or constant (linear reference)")                                  \
+      "pair stiffness: energy (potential energy), iso (ISO 6336-1), constant (linear reference) "  \
+      "or fe (this geometry's finite elements, mesh.fe_cache)")                                    \
+    X(MESH_FE_CACHE, "mesh", "fe_cache", PATH, "", 0, 0, "user", NULL,                             \
+      "folder of the fe model's tables by geometry hash, computed once when missing; user: "       \
+      "~/.cache/spurdyn/fe")                                                                       \
     X(MESH_CONSTANT, "mesh", "constant_stiffness_N_per_m", REAL_OR_CHOICE, "N/m", 1, 1e13, "mean", \
       spurdyn_choices_constant,                                                                    \
       "mesh stiffness of the constant model: a number, or mean (the energy model's mean)")         \

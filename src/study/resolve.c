@@ -2,6 +2,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "study_internal.h"
@@ -219,8 +220,17 @@ spurdyn_status spurdyn_study_resolve(const spurdyn_study *s, spurdyn_study_confi
 
     spurdyn_mesh_params_defaults(&out->mesh);
     static const spurdyn_stiffness_model models[] = {
-        SPURDYN_STIFFNESS_ENERGY, SPURDYN_STIFFNESS_ISO, SPURDYN_STIFFNESS_CONSTANT};
+        SPURDYN_STIFFNESS_ENERGY, SPURDYN_STIFFNESS_ISO, SPURDYN_STIFFNESS_CONSTANT,
+        SPURDYN_STIFFNESS_FE};
     out->mesh.model = models[CHOICE(MESH_MODEL)];
+    if (out->mesh.model == SPURDYN_STIFFNESS_FE) {
+        if (!s->fe)
+            return spurdyn_study_error(s, diag, SPURDYN_ERR_RANGE, "mesh.model",
+                                       "fe needs the finite-element stiffness table of this "
+                                       "geometry, and none was loaded (the program and the "
+                                       "Python package read it from mesh.fe_cache)");
+        out->mesh.fe = s->fe;
+    }
     out->mesh.constant_from_mean = CHOICE(MESH_CONSTANT) == 0;
     out->mesh.constant_stiffness = CHOICE(MESH_CONSTANT) == 0 ? 0.0 : NUM(MESH_CONSTANT);
     out->mesh.table_points = (int)NUM(MESH_TABLE);
@@ -426,5 +436,30 @@ spurdyn_status spurdyn_study_resolve(const spurdyn_study *s, spurdyn_study_confi
      * (and name their parameters, which are located at their keys). */
     if ((st = spurdyn_case_validate(out, diag)) || (st = spurdyn_optim_params_validate(op, diag)))
         spurdyn_study_name_keys(s, diag);
+    return st;
+}
+
+spurdyn_status spurdyn_study_geometry_hash(const spurdyn_study *s,
+                                           char out[SPURDYN_GEOMETRY_HASH_LEN],
+                                           spurdyn_diagnostic *diag)
+{
+    if (!s || !out)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_INVALID_ARG, "", "NULL argument");
+    spurdyn_study *copy = NULL;
+    spurdyn_status st = spurdyn_study_copy(s, &copy);
+    if (!st)
+        st = spurdyn_study_set(copy, "mesh.model", "energy", 0, diag);
+    spurdyn_study_config *cfg = st ? NULL : malloc(sizeof *cfg);
+    if (!st && !cfg)
+        st = SPURDYN_ERR_NOMEM;
+    spurdyn_geometry g;
+    if (!st)
+        st = spurdyn_study_resolve(copy, cfg, diag);
+    if (!st)
+        st = spurdyn_geometry_compute(&cfg->base.gear, &g, diag);
+    if (!st)
+        spurdyn_mesh_geometry_hash(&g, out);
+    free(cfg);
+    spurdyn_study_destroy(copy);
     return st;
 }

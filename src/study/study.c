@@ -312,6 +312,12 @@ void spurdyn_study_set_measured(spurdyn_study *s, const spurdyn_measured_profile
         s->measured = m;
 }
 
+void spurdyn_study_set_fe_stiffness(spurdyn_study *s, const spurdyn_fe_stiffness *f)
+{
+    if (s)
+        s->fe = f;
+}
+
 static spurdyn_status unknown_key(const char *section, const char *name, int line,
                                   spurdyn_diagnostic *diag)
 {

@@ -19,6 +19,7 @@ struct spurdyn_study {
     bool is_explicit[SPURDYN_KEY_COUNT];
     int line[SPURDYN_KEY_COUNT];
     const spurdyn_measured_profiles *measured; /* errors.measured_file's curves, borrowed */
+    const spurdyn_fe_stiffness *fe;            /* mesh.model = fe's table, borrowed */
 };
 
 #endif

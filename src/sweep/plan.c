@@ -96,6 +96,8 @@ spurdyn_status spurdyn_plan_create(const spurdyn_study *s, spurdyn_plan **out,
     char buf[256];
     spurdyn_study_value_text(s, "sweep.design", buf, sizeof buf);
     p->factorial = strcmp(buf, "lhs") != 0;
+    spurdyn_study_value_text(s, "mesh.model", buf, sizeof buf);
+    const bool fe = !strcmp(buf, "fe");
     spurdyn_status st = SPURDYN_OK;
     bool ended = false;
     for (int i = 0; i < SPURDYN_PLAN_MAX_AXES && !st; i++) {
@@ -134,6 +136,14 @@ spurdyn_status spurdyn_plan_create(const spurdyn_study *s, spurdyn_plan **out,
         if (!strcmp(ki->section, "study") || !strcmp(ki->section, "sweep")) {
             st = plan_error(s, diag, SPURDYN_ERR_RANGE, i + 1, false,
                             "%s cannot be swept (keys of [study] and [sweep] define the run)", key);
+            break;
+        }
+        if (fe && !strcmp(ki->section, "gear") && strcmp(key, "gear.density_kg_m3") &&
+            strcmp(key, "gear.min_tip_thickness_coef")) {
+            st = plan_error(s, diag, SPURDYN_ERR_UNSUPPORTED, i + 1, false,
+                            "%s changes the tooth bodies, and mesh.model = fe holds one "
+                            "geometry's finite-element stiffness: sweep it with the energy model",
+                            key);
             break;
         }
         for (int j = 0; j < p->naxes; j++)
