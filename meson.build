@@ -35,6 +35,12 @@ inc = include_directories('include')
 
 subdir('include/spurdyn')
 subdir('src')
+# The finite-element tool that mesh.model = fe runs when a geometry's table
+# is missing (the installed command looks for it here).
+fe_tool_dir = get_option('datadir') / 'spurdyn' / 'tools'
+install_data('tools/fe_reference.py', 'tools/spurdyn_tool.py', install_dir : fe_tool_dir)
+install_data('tools/fe/ccx.py', 'tools/fe/geometry.py', 'tools/fe/model.py', 'tools/fe/plot.py',
+  install_dir : fe_tool_dir / 'fe')
 subdir('python')
 subdir('tests')
 subdir('bench')

@@ -114,9 +114,13 @@ spurdyn_exe = executable('spurdyn',
   files('cli/main.c', 'cli/cmd_mesh.c', 'cli/cmd_simulate.c', 'cli/cmd_modes.c',
     'cli/cmd_spectrum.c', 'cli/cmd_nonlinear.c', 'cli/cmd_optimise.c',
     'cli/cmd_tolerance.c', 'cli/cmd_run.c', 'cli/journal.c', 'cli/journal_record.c',
-    'cli/common.c'),
+    'cli/common.c', 'cli/fe_stiffness.c'),
   include_directories : [inc, version_inc],
   dependencies : [spurdyn_shared_dep, jansson_dep, openmp_dep, mpi_dep, m_dep],
-  c_args : mpi_dep.found() ? ['-DSPURDYN_HAVE_MPI'] : [],
+  c_args : (mpi_dep.found() ? ['-DSPURDYN_HAVE_MPI'] : []) + [
+    # where mesh.model = fe finds the finite-element tool
+    '-DSPURDYN_SOURCE_ROOT="@0@"'.format(meson.project_source_root()),
+    '-DSPURDYN_BUILD_ROOT="@0@"'.format(meson.project_build_root()),
+    '-DSPURDYN_DATA_DIR="@0@"'.format(get_option('prefix') / get_option('datadir') / 'spurdyn')],
   install_rpath : get_option('prefix') / get_option('libdir'),
   install : true)

@@ -228,6 +228,60 @@ for lv in t['levels']:
 # progress: in a log file one line at a time (no carriage returns); on a
 # terminal one line redrawn in place, with the time left
 check "progress to a file: whole lines, the last one the total" bash -c "'$SPURDYN' tolerance --tolerances 5 --draws 600 --set errors.variation=0.5 --set tolerance.threads=1 --json > /dev/null 2> '$work/progress.txt' && ! grep -q \$'\\r' '$work/progress.txt' && grep -q '^spurdyn tolerance: 600 / 600 points, [0-9.]* s\$' '$work/progress.txt'"
+# mesh.model = fe: the table is read from mesh.fe_cache by the geometry's
+# hash; missing, it is computed there (the tools' own test runs that), and
+# without gmsh and CalculiX the run is refused with what to install.
+fe_table="$SRC/studies/fe-cache/fe-stiffness-7cc0d93674082534.csv"
+mkdir -p "$work/fec"
+cp "$fe_table" "$work/fec/"
+check "mesh.model = fe reads the table of case A's geometry" run 0 mesh --json --set mesh.model=fe \
+    --set "mesh.fe_cache=$work/fec"
+check "  JSON says fe, the table's torque and the geometry hash" python3 -c "
+import json; d = json.load(open('$work/out'))
+assert d['stiffness_model'] == 'fe' and d['fe_stiffness_torque_Nm'] == 100, d['stiffness_model']
+assert d['geometry']['hash'] == '7cc0d93674082534', d['geometry']['hash']
+"
+# the table's own mean mesh stiffness: the integral of its pair stiffness
+# over the path, per base pitch (trapezoids on its 40 nodes; the model
+# interpolates a cubic, so they agree to the curvature between nodes)
+check "  its mean mesh stiffness is the table's integral over the path per base pitch" python3 -c "
+import csv, json
+d = json.load(open('$work/out'))
+rows = [r for r in csv.reader(l for l in open('$fe_table') if not l.startswith('#'))][1:]
+s = [float(r[0]) for r in rows]; k = [float(r[1]) for r in rows]
+A, E, pb = s[0], 17.154591, d['geometry']['base_pitch_mm']
+area = sum(0.5 * (k[i] + k[i + 1]) * (s[i + 1] - s[i]) for i in range(len(s) - 1))
+area += k[-1] * (E - s[-1])
+assert abs(area / pb / d['mean_mesh_stiffness'] - 1) < 2e-3, (area / pb, d['mean_mesh_stiffness'])
+"
+mkdir -p "$work/nofe"
+ln -s "$(command -v python3)" "$work/nofe/python3"
+check "mesh.model = fe with no table and no gmsh: exit 1" bash -c \
+    "PATH='$work/nofe' '$SPURDYN' mesh --set mesh.model=fe --set 'mesh.fe_cache=$work/empty-cache' --out '$work/o-fe' \
+    2>'$work/err' >/dev/null; test \$? -eq 1"
+check "  says what to install" err_has "apt-get install gmsh calculix-ccx"
+check "  names the geometry hash" err_has "7cc0d93674082534"
+check "  and writes nothing (no cache folder, no --out folder)" test ! -e "$work/empty-cache" -a ! -e "$work/o-fe"
+check "--dump-study with mesh.model = fe and no table: dumps, computes nothing" bash -c \
+    "PATH='$work/nofe' '$SPURDYN' mesh --set mesh.model=fe --set 'mesh.fe_cache=$work/empty-cache' \
+    --dump-study | grep -q '^model = fe' && test ! -e '$work/empty-cache'"
+cp "$fe_table" "$work/fec/fe-stiffness-ecd63b2eca6e5849.csv"
+check "a table whose hash is another geometry's: exit 2" run 2 mesh --set mesh.model=fe \
+    --set "mesh.fe_cache=$work/fec" --set gear.x1=0.1
+check "  names both hashes" err_has "its geometry_hash 7cc0d93674082534 is not this geometry's ecd63b2eca6e5849"
+check "an optimisation of the shift with mesh.model = fe: exit 2" run 2 run \
+    "$SRC/studies/optimise-case-a.ini" --set mesh.model=fe --set "mesh.fe_cache=$work/fec" \
+    --out "$work/o-fe2"
+check "  names optimise.vary_x1" err_has "optimise.vary_x1: a shift changes the tooth bodies"
+check "a sweep over a [gear] key with mesh.model = fe: exit 2" run 2 run \
+    "$SRC/studies/table-gear-family.ini" --set mesh.model=fe --set "mesh.fe_cache=$work/fec" \
+    --out "$work/o-fe5"
+check "  names the axis" err_has "sweep.axis1: gear.z1 changes the tooth bodies"
+check "a --out folder keeps the table and reruns on its own" run 0 mesh --set mesh.model=fe \
+    --set "mesh.fe_cache=$work/fec" --out "$work/o-fe3" --quiet
+check "  the copy and mesh.fe_cache = ." bash -c "cmp '$fe_table' '$work/o-fe3/fe-stiffness-7cc0d93674082534.csv' && grep -q '^fe_cache = \.$' '$work/o-fe3/study.ini'"
+check "  the rerun's mesh.csv is the same" bash -c "'$SPURDYN' mesh '$work/o-fe3/study.ini' --out '$work/o-fe4' --quiet && cmp '$work/o-fe3/mesh.csv' '$work/o-fe4/mesh.csv'"
+
 check "progress on a terminal: redrawn in place with the time left" /usr/bin/python3 -c "
 import os, pty
 pid, fd = pty.fork()

@@ -27,6 +27,11 @@
   1); bad options exit 2.
 - The family driver: members, bores, its table from case A's summary, and
   a member spurdyn refuses (undercut) listed with the reason.
+- The pair-stiffness table `mesh.model = fe` reads: each on-path pair's
+  load over the STE, in a format spurdyn parses; and spurdyn's side of
+  computing it when missing, with a stand-in tool: what it asks the tool
+  for, that the table lands in the cache once, that a failing tool or a
+  table of another geometry leaves the cache empty.
 """
 import math
 import os
@@ -300,18 +305,129 @@ ok(r.returncode == 0 and len(fam) == 1 and fam[0]["status"].startswith("refused 
    "(%s)" % (fam[0]["status"] if fam else r.stderr.strip()))
 shutil.rmtree(out, ignore_errors=True)
 
+# --- the pair-stiffness table of mesh.model = fe ---------------------------
+class _Pair:  # the path of case A [mm]
+    roll_A, roll_E, base_pitch = 2.6727395886, 17.1545912396, 8.8563943023
+
+
+def _rows(positions):
+    """Synthetic FE rows: two pairs in double contact, sharing 3547 N so that
+    the pairs' stiffnesses are 1.5e8 + 1e7 per mm of roll; and a pair
+    outside the path carrying 100 N where the newest one enters."""
+    p, rows = _Pair, []
+    for j in range(positions):
+        roll = p.roll_A + p.base_pitch * j / positions
+        ks = {k: (1.5e8 + 1e7 * (roll + k * p.base_pitch - p.roll_A)
+                  if p.roll_A <= roll + k * p.base_pitch <= p.roll_E else 0.0)
+              for k in model.CONTACT_TEETH}
+        ste_um = 3547.0 / sum(ks.values()) * 1e6
+        row = {"roll_mm": roll, "torque_Nm": 100.0, "ste_fe_um": ste_um}
+        for k in model.CONTACT_TEETH:
+            row["load_pair%+d_N" % k] = ks[k] * ste_um * 1e-6
+        if j == 0:
+            row["load_pair-1_N"] = 100.0
+        rows.append(row)
+    return rows
+
+
+pts = fe_reference.pair_stiffness(_rows(12), _Pair, 100.0)
+want = [1.5e8 + 1e7 * (s_ - _Pair.roll_A) for s_, _ in pts]
+ok(len(pts) == 20 and all(abs(k / w - 1) < 1e-9 for (_, k), w in zip(pts, want)) and
+   all(_Pair.roll_A <= s_ <= _Pair.roll_E for s_, _ in pts),
+   "pair stiffness = load / STE at the 20 rolls 12 positions put on the path (the pair outside "
+   "it left out): %d rows" % len(pts))
+case_a_hash = json.loads(subprocess.run([SPURDYN, "mesh", "--json", "--quiet"], capture_output=True,
+                                        text=True).stdout)["geometry"]["hash"]
+cache = tempfile.mkdtemp(prefix="spurdyn-fe-cache-")
+summary = {"study": "case-a", "positions": 12, "mesh_size_mm": 0.02}
+with open(os.path.join(cache, "fe-stiffness-%s.csv" % case_a_hash), "w") as f:
+    f.write(fe_reference.pair_stiffness_text(pts, case_a_hash, 100.0, summary))
+r = subprocess.run([SPURDYN, "mesh", "--json", "--quiet", "--set", "mesh.model=fe", "--set",
+                    "mesh.fe_cache=" + cache], capture_output=True, text=True)
+k_mean = json.loads(r.stdout)["mean_mesh_stiffness"] if r.returncode == 0 else float("nan")
+# the mean of a pair stiffness linear in roll: (1/p_b) * integral over the path
+k_want = (1.5e8 * (_Pair.roll_E - _Pair.roll_A) +
+          0.5e7 * (_Pair.roll_E - _Pair.roll_A) ** 2) / _Pair.base_pitch
+ok(r.returncode == 0 and abs(k_mean / k_want - 1) < 1e-6,
+   "spurdyn reads the tool's table: mean mesh stiffness %.6g N/m, the integral of the linear "
+   "pair stiffness over the path per base pitch %.6g (%s)" % (k_mean, k_want, r.stderr[-200:]))
+shutil.rmtree(cache, ignore_errors=True)
+
+# spurdyn's side of computing a missing table, with a stand-in tool that
+# records its arguments and writes a given table (no finite elements)
+stand = tempfile.mkdtemp(prefix="spurdyn-fe-stand-in-")
+table_text = fe_reference.pair_stiffness_text(pts, case_a_hash, 100.0, summary)
+with open(os.path.join(stand, "good.csv"), "w") as f:
+    f.write(table_text)
+with open(os.path.join(stand, "other.csv"), "w") as f:
+    f.write(table_text.replace(case_a_hash, "0123456789abcdef"))
+with open(os.path.join(stand, "tool.py"), "w") as f:
+    f.write("""import os, shutil, sys
+here = os.path.dirname(os.path.abspath(__file__))
+with open(os.path.join(here, "argv"), "w") as f:
+    f.write("\\n".join(sys.argv[1:]))
+which = os.environ["STAND_IN"]
+if which == "fail":
+    print("stand-in: solver failed", file=sys.stderr)
+    sys.exit(1)
+out = sys.argv[sys.argv.index("--out") + 1]
+shutil.copy(os.path.join(here, which + ".csv"), os.path.join(out, "fe_pair_stiffness.csv"))
+""")
+
+
+def last_line(r):
+    lines = r.stderr.strip().splitlines()
+    return lines[-1] if lines else ""
+
+
+def with_stand_in(which, cache_dir, *sets):
+    env = dict(os.environ, SPURDYN_FE_TOOL=os.path.join(stand, "tool.py"), STAND_IN=which)
+    return subprocess.run([SPURDYN, "mesh", "--json", "--set", "mesh.model=fe", "--set",
+                           "mesh.fe_cache=" + cache_dir] + list(sets), capture_output=True,
+                          text=True, env=env)
+
+
+if shutil.which("gmsh") and shutil.which("ccx"):
+    cache = os.path.join(stand, "cache")
+    r = with_stand_in("fail", cache)
+    ok(r.returncode == 1 and "stand-in: solver failed" in r.stderr and not os.path.exists(cache),
+       "a failing tool: exit 1, its message shown, no cache folder (%s)" % last_line(r))
+    r = with_stand_in("other", cache)
+    ok(r.returncode == 1 and "is not this geometry's" in r.stderr and not os.path.exists(cache),
+       "a tool's table of another geometry: exit 1, nothing cached (%s)" % last_line(r))
+    r = with_stand_in("good", cache, "--set", "operation.torque_Nm=150")
+    with open(os.path.join(stand, "argv")) as f:
+        argv = f.read().split("\n")
+    cached = os.path.join(cache, "fe-stiffness-%s.csv" % case_a_hash)
+    ok(r.returncode == 0 and os.path.isfile(cached) and open(cached).read() == table_text,
+       "a missing table is computed and stored under the geometry's hash (%s)" % last_line(r))
+    ok(argv[argv.index("--torques") + 1] == "150" and "relief.type=none" in argv and
+       argv[-1] == "mesh.model=energy" and "operation.torque_Nm=150" in argv and
+       argv[argv.index("--spurdyn") + 1] == os.path.realpath(SPURDYN),
+       "the tool is asked for the study's torque, unrelieved teeth and the energy model for its "
+       "own runs of spurdyn: %s" % " ".join(argv))
+    ok("computing the stiffness table" in r.stderr, "the computation is announced on stderr")
+    r = with_stand_in("fail", cache)
+    ok(r.returncode == 0 and "computing" not in r.stderr,
+       "the next run reads the cache and does not call the tool (%s)" % last_line(r))
+else:
+    for what in ("a failing tool", "another geometry", "computed and stored", "its arguments",
+                 "announced", "the cache read"):
+        skip(what, "gmsh or ccx not installed (spurdyn refuses before calling the tool)")
+shutil.rmtree(stand, ignore_errors=True)
+
 # --- a coarse run, where gmsh and CalculiX are installed --------------------
 if shutil.which("gmsh") and shutil.which("ccx"):
     out = tempfile.mkdtemp(prefix="spurdyn-fe-test-")
     r = subprocess.run([sys.executable, tool, "--out", out, "--spurdyn", SPURDYN, "--positions",
-                        "4", "--mesh-size", "0.1", "--increments", "2", "--torques", "100",
-                        "--quiet"], capture_output=True, text=True)
+                        "10", "--mesh-size", "0.15", "--body-size", "3", "--increments", "2",
+                        "--torques", "100", "--quiet"], capture_output=True, text=True)
     ok(r.returncode == 0, "a coarse case A run (exit %d%s)" % (r.returncode, r.stderr[-300:]))
     with open(os.path.join(out, "fe_summary.json")) as f:
         summary = json.load(f)
     t = summary["torques"][0]
     # measured: model / FE 1.010 on the fine mesh of docs/validation.md and
-    # 1.037 on this coarse one (4 positions, 0.1 mm); 15 % is the pointwise
+    # 1.021 on this coarse one (10 positions, 0.15 mm); 15 % is the pointwise
     # bound the comparison asks of the model
     ratio = t["mean_stiffness_model_over_fe"]
     ok(0.85 < ratio < 1.15, "coarse FE mean mesh stiffness near the model's (model / FE %.3f)" %
@@ -323,9 +439,26 @@ if shutil.which("gmsh") and shutil.which("ccx"):
     r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "check_figures.py"),
                         os.path.join(out, "fe_ste.svg")], capture_output=True, text=True)
     ok(r.returncode == 0, "the STE figure is readable " + r.stdout.strip()[-200:])
+    # Its pair-stiffness table as mesh.model = fe's: the pairs' stiffnesses
+    # add up to FE's mesh stiffness wherever no pair outside the path
+    # carries load, and to less where one does, so the table's mean lies
+    # at or just below FE's (2.8 % below on the fine run of
+    # docs/validation.md)
+    cache = os.path.join(out, "cache")
+    os.makedirs(cache)
+    shutil.copy(os.path.join(out, "fe_pair_stiffness.csv"),
+                os.path.join(cache, "fe-stiffness-%s.csv" % case_a_hash))
+    r = subprocess.run([SPURDYN, "mesh", "--json", "--quiet", "--set", "mesh.model=fe", "--set",
+                        "mesh.fe_cache=" + cache], capture_output=True, text=True)
+    k_fe = t["mean_mesh_stiffness_fe_N_per_m"]
+    k_table = json.loads(r.stdout)["mean_mesh_stiffness"] if r.returncode == 0 else float("nan")
+    ok(0.9 < k_table / k_fe <= 1.005,
+       "the coarse run's table in spurdyn: mean mesh stiffness %.4g N/m, %.3f of FE's %.4g (%s)"
+       % (k_table, k_table / k_fe, k_fe, r.stderr.strip()[-200:]))
     shutil.rmtree(out, ignore_errors=True)
 else:
-    for what in ("a coarse case A run", "its mean stiffness", "its columns", "its figure"):
+    for what in ("a coarse case A run", "its mean stiffness", "its columns", "its figure",
+                 "its table in spurdyn"):
         skip(what, "gmsh or ccx not installed")
 
 sys.exit(done())

@@ -51,6 +51,10 @@ want=$(LD_LIBRARY_PATH="$libdir" "$exe" simulate --json --quiet 2>/dev/null |
 same() { python3 -c "import sys; sys.exit(0 if float('$1') == float('$2') else 1)"; }
 check "it gives the installed command's case A RMS to the last digit ($got = $want)" \
     same "${got:-nan}" "${want:-nan}"
+tool=$(find "$root/stage" -path '*/share/spurdyn/tools/fe_reference.py' | head -1)
+check "the finite-element tool mesh.model = fe runs is installed, with its modules" \
+    test -f "$tool" -a -f "$(dirname "$tool")/spurdyn_tool.py" -a -f "$(dirname "$tool")/fe/model.py"
+check "the installed tool runs (its --help)" python3 "$tool" --help
 check "the installed command runs on the installed library" \
     sh -c "LD_LIBRARY_PATH='$libdir' ldd '$exe' | grep -q '$libdir/libspurdyn.so'"
 echo "1..$n"

@@ -4,7 +4,7 @@ static transmission error (STE).
 
 usage: fe_reference.py [STUDY.ini] --out DIR [--set section.key=value]...
                        [--torques N_m,...] [--positions N] [--mesh-size MM]
-                       [--penalty MPa_per_mm] [--spurdyn PATH]
+                       [--penalty MPa_per_mm] [--spurdyn PATH] [--reuse FE_DIR]
 
 Both gears are built from the study's geometry (involute flanks, the root
 fillets their basic rack generates, shift, tip shortening, bores and any
@@ -20,6 +20,9 @@ Writes to DIR: fe.csv (one row per position and torque: FE and spurdyn's
 model side by side), fe_summary.json (means, largest differences, where
 contact starts and ends), fe_ste.svg (STE along the mesh cycle, FE against
 spurdyn's model), and the gmsh geometry of the first position (fe.geo).
+For unrelieved teeth also fe_pair_stiffness.csv: the pair stiffness along
+the path at the study's torque, which `mesh.model = fe` reads (each pair's
+load over the STE, at the rolls where a pair is on the nominal path).
 
 Needs gmsh and ccx (Debian packages gmsh and calculix-ccx); they are not
 needed to build or use spurdyn. Exit status: 0 success, 1 run-time failure
@@ -178,11 +181,39 @@ def parse_position(text, pair, nodes, tris, segs):
     return out
 
 
+def reused(prior, summary, pair, rolls):
+    """An earlier run's solves, as `position` returns them: per position one
+    increment per torque (the STE, loads and contact extents it wrote)."""
+    by_roll = {}
+    for r in prior:
+        by_roll.setdefault(float(r["roll_mm"]), []).append(r)
+    if len(by_roll) != len(rolls) or any(abs(a - b) > 1e-6 for a, b in zip(sorted(by_roll), rolls)):
+        raise Failure(2, "--reuse: its positions are not this study's (another geometry?)")
+    out = []
+    for roll in sorted(by_roll):
+        incs = []
+        for r in sorted(by_roll[roll], key=lambda r: float(r["torque_Nm"])):
+            extent = {}
+            for k in CONTACT_TEETH:
+                lo, hi = float(r["contact_from_pair%+d_mm" % k]), float(r["contact_to_pair%+d_mm" % k])
+                if not math.isnan(lo):
+                    extent[k] = (lo, hi)
+            incs.append({"torque_Nmm": 1e3 * float(r["torque_Nm"]),
+                         "rotation": 1e-3 * float(r["ste_fe_um"]) / pair.g[0].rb,
+                         "loads": {k: float(r["load_pair%+d_N" % k]) for k in CONTACT_TEETH},
+                         "extent": extent})
+        out.append((incs, summary["nodes_min"], summary["elements_min"], ""))
+    return out
+
+
 def at_torque(incs, torque_Nmm):
     """STE (mm), pair loads and contact extents at a torque, interpolated
     between the two increments around it (log-log for the STE: the
     contact's stiffening makes STE a power of the load)."""
     incs = [c for c in incs if c["torque_Nmm"] > 0.0]
+    for c in incs:
+        if c["torque_Nmm"] == torque_Nmm:
+            return c
     for a, b in zip(incs, incs[1:]):
         if a["torque_Nmm"] <= torque_Nmm <= b["torque_Nmm"]:
             break
@@ -197,6 +228,38 @@ def at_torque(incs, torque_Nmm):
         ea, eb = a["extent"].get(k), b["extent"].get(k)
         extent[k] = eb if t >= 0.5 and eb else (ea or eb)
     return {"rotation": rot, "loads": loads, "extent": extent}
+
+
+def pair_stiffness(rows, pair, torque):
+    """The pair stiffness [N/m] against roll [mm] on the nominal path at a
+    torque: each pair's load over the STE of its position. The pairs share
+    the STE, so for unrelieved teeth the pairs' stiffnesses at a position
+    add up to FE's mesh stiffness there (less what pairs outside the path
+    carry)."""
+    out = {}
+    tol = 1e-9 * pair.base_pitch
+    for r in rows:
+        if r["torque_Nm"] != torque:
+            continue
+        for k in CONTACT_TEETH:
+            s = r["roll_mm"] + k * pair.base_pitch
+            load = r["load_pair%+d_N" % k]
+            if pair.roll_A - tol <= s <= pair.roll_E + tol and load > 0.0:
+                out[round(s, 9)] = load / (1e-6 * r["ste_fe_um"])
+    return sorted(out.items())
+
+
+def pair_stiffness_text(points, geometry_hash, torque, summary):
+    lines = ["# spurdyn finite-element pair stiffness (tools/fe_reference.py): each pair's load",
+             "# over the loaded static TE, unrelieved teeth, on the nominal path of contact",
+             "# geometry_hash = %s" % geometry_hash,
+             "# torque_Nm = %.17g" % torque,
+             "# study = %s" % summary["study"],
+             "# positions = %d" % summary["positions"],
+             "# mesh_size_mm = %g" % summary["mesh_size_mm"],
+             "roll_mm,pair_stiffness_N_per_m"]
+    lines += ["%.9f,%.10g" % p for p in points]
+    return "\n".join(lines) + "\n"
 
 
 def contact_limits(rows, pair, torque):
@@ -250,14 +313,30 @@ def main(argv):
     ap.add_argument("--keep", action="store_true",
                     help="keep the gmsh and CalculiX files of every position in DIR/work; a "
                     "later run with --keep reuses the solves whose input is unchanged")
+    ap.add_argument("--reuse", metavar="FE_DIR",
+                    help="take the finite-element side (positions, torques, loads, STE) from an "
+                    "earlier run's folder and compute only spurdyn's, e.g. with another "
+                    "--set mesh.model (no gmsh or CalculiX needed)")
     ap.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = ap.parse_args(argv)
     if args.positions < 4 or args.positions > 400:
         raise Failure(2, "--positions %d is outside [4, 400]" % args.positions)
     if args.increments < 2 or args.increments > 50:
         raise Failure(2, "--increments %d is outside [2, 50]" % args.increments)
+    prior = None
+    if args.reuse:
+        try:
+            prior = read_csv(os.path.join(args.reuse, "fe.csv"))
+            with open(os.path.join(args.reuse, "fe_summary.json")) as f:
+                prior_summary = json.load(f)
+        except (OSError, ValueError) as e:
+            raise Failure(2, "--reuse %s: not a finite-element run's folder (%s)" % (args.reuse, e))
+        args.torques = ",".join(sorted({r["torque_Nm"] for r in prior}, key=float))
+        args.positions = prior_summary["positions"]
+        args.mesh_size, args.body_size = prior_summary["mesh_size_mm"], prior_summary["body_size_mm"]
+        args.penalty = prior_summary["penalty_MPa_per_mm"]
     for tool, package in (("gmsh", "gmsh"), ("ccx", "calculix-ccx")):
-        if not shutil.which(tool):
+        if not shutil.which(tool) and not prior:
             raise Failure(1, "%s is not installed: the finite-element reference needs the Debian "
                           "package %s (apt-get install gmsh calculix-ccx)" % (tool, package))
     exe = spurdyn_command(args.spurdyn)
@@ -331,8 +410,11 @@ def main(argv):
                       file=sys.stderr, flush=True)
             return incs, n_nodes, n_elems, geo
 
-        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            solved = list(pool.map(position, range(args.positions)))
+        if prior:
+            solved = reused(prior, prior_summary, pair, rolls)
+        else:
+            with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+                solved = list(pool.map(position, range(args.positions)))
         rows = []
         for roll, (incs, _, _, _) in zip(rolls, solved):
             for t in torques:
@@ -363,7 +445,11 @@ def main(argv):
         geo = solved[0][3]
         summary = summarise(rows, pair, torques, info, model, h, hb, args, nodes, elems,
                             time.time() - started)
-        write_outputs(args.out, rows, summary, geo, torques)
+        table = None
+        if dump["relief"]["type"] == "none" and base_torque in torques:
+            table = pair_stiffness_text(pair_stiffness(rows, pair, base_torque),
+                                        info["geometry"]["hash"], base_torque, summary)
+        write_outputs(args.out, rows, summary, geo, torques, table)
     finally:
         if not args.keep:
             shutil.rmtree(work, ignore_errors=True)
@@ -411,7 +497,7 @@ def summarise(rows, pair, torques, info, model, h, hb, args, n_nodes, n_elems, s
     return out
 
 
-def write_outputs(folder, rows, summary, geo, torques):
+def write_outputs(folder, rows, summary, geo, torques, table=None):
     def atomic(name, text):
         tmp = os.path.join(folder, "." + name + ".tmp")
         with open(tmp, "w") as f:
@@ -425,7 +511,10 @@ def write_outputs(folder, rows, summary, geo, torques):
         w.writerow({k: ("%.10g" % v if isinstance(v, float) else v) for k, v in r.items()})
     atomic("fe.csv", buf.getvalue())
     atomic("fe_summary.json", json.dumps(summary, indent=2) + "\n")
-    atomic("fe.geo", geo)
+    if geo:  # none when the solves were reused
+        atomic("fe.geo", geo)
+    if table:
+        atomic("fe_pair_stiffness.csv", table)
     series = []
     for t in torques:
         sel = [r for r in rows if r["torque_Nm"] == t]

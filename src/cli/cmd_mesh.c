@@ -117,8 +117,14 @@ static void print_text(const mesh_run *r)
            g->checks[SPURDYN_CHECK_THIN_RIM_GEAR].value);
     printf("  r_f / r_int (fillet foundation)   %10.4f %10.4f\n",
            g->root_radius[0] / p->bore_radius[0], g->root_radius[1] / p->bore_radius[1]);
-    printf("\nmesh stiffness (%s model)\n",
-           r->d.cfg.base.mesh.model == SPURDYN_STIFFNESS_ISO ? "ISO 6336-1" : "potential energy");
+    const spurdyn_mesh_params *mp = &r->d.cfg.base.mesh;
+    static const char *const models[] = {"potential energy", "ISO 6336-1", "constant",
+                                         "finite elements"};
+    if (mp->model == SPURDYN_STIFFNESS_FE)
+        printf("\nmesh stiffness (finite-element model at %g N m, geometry %s)\n",
+               spurdyn_fe_stiffness_torque(mp->fe), spurdyn_fe_stiffness_hash(mp->fe));
+    else
+        printf("\nmesh stiffness (%s model)\n", models[mp->model]);
     printf("  mean / min / max [N/m]            %.4e / %.4e / %.4e\n", r->s.stiffness.mean,
            r->s.stiffness.min, r->s.stiffness.max);
     printf("  single pair: max [N/m] at roll    %.4e at %.4f mm\n", r->s.stiffness.pair_max,

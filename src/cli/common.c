@@ -109,11 +109,10 @@ int cli_parse(const cli_command *cmd, int argc, char **argv, cli_options *opt)
     return -1;
 }
 
-/* Reads a whole file; returns NULL and sets errno on failure. */
-/* The study file's text, or NULL with errno set, or *why when it is not
- * a regular file (a FIFO or device would block or never end; opened
- * without blocking, so that the check comes before any read). */
-static char *read_file(const char *path, size_t *len, const char **why)
+/* A file's text, or NULL with errno set, or *why when it is not a regular
+ * file (a FIFO or device would block or never end; opened without
+ * blocking, so that the check comes before any read). */
+char *cli_read_file(const char *path, size_t *len, const char **why)
 {
     *why = NULL;
     int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
@@ -165,6 +164,8 @@ static char *read_file(const char *path, size_t *len, const char **why)
         errno = e ? e : EIO;
     }
     fclose(f);
+    if (buf)
+        buf[n] = '\0'; /* the reads stop with room left: a string for the parsers */
     *len = n;
     return buf;
 }
@@ -282,16 +283,12 @@ static int load_measured(const cli_options *opt, spurdyn_study *s)
         snprintf(path, sizeof path, "%s", name);
     size_t len;
     const char *why;
-    char *text = read_file(path, &len, &why);
-    char *ended = text ? realloc(text, len + 1) : NULL; /* the parser takes a string */
-    if (!ended) {
-        free(text);
+    char *text = cli_read_file(path, &len, &why);
+    if (!text) {
         fprintf(stderr, "spurdyn: error: errors.measured_file: cannot read '%s': %s\n", path,
                 why ? why : strerror(errno));
         return EXIT_INPUT;
     }
-    text = ended;
-    text[len] = '\0';
     spurdyn_diagnostic diag;
     spurdyn_diagnostic_clear(&diag);
     spurdyn_measured_profiles *m = NULL;
@@ -328,7 +325,7 @@ int cli_load_study(const cli_options *opt, spurdyn_study **out)
     if (opt->study_path) {
         size_t len;
         const char *why;
-        char *text = read_file(opt->study_path, &len, &why);
+        char *text = cli_read_file(opt->study_path, &len, &why);
         if (!text) {
             fprintf(stderr, "spurdyn: error: cannot read study file '%s': %s\n", opt->study_path,
                     why ? why : strerror(errno));
@@ -354,6 +351,8 @@ int cli_load_study(const cli_options *opt, spurdyn_study **out)
         }
     }
     int rc = load_measured(opt, s);
+    if (!rc && !opt->dump_study) /* a dump resolves nothing */
+        rc = cli_load_fe(opt, s);
     if (rc) {
         spurdyn_study_destroy(s);
         return rc;
@@ -417,15 +416,25 @@ void cli_design_free(cli_design *d)
 }
 
 /* The resolved study as study.ini; with measured deviations their file as
- * measured_deviations.csv beside it, and study.ini naming that copy, so the
- * folder reruns on its own. */
+ * measured_deviations.csv beside it, with a finite-element stiffness table
+ * that table, and study.ini naming these copies, so the folder reruns on
+ * its own. */
 static int write_study(const spurdyn_study *study, spurdyn_output *out)
 {
     spurdyn_study *copy = NULL;
-    const bool with_file = measured_text && spurdyn_study_copy(study, &copy) == SPURDYN_OK;
-    if (with_file &&
+    const char *fe_name;
+    const char *fe_text = cli_fe_table(&fe_name);
+    const bool with_file =
+        (measured_text || fe_text) && spurdyn_study_copy(study, &copy) == SPURDYN_OK;
+    if (with_file && measured_text &&
         (spurdyn_study_set(copy, "errors.measured_file", "measured_deviations.csv", 0, NULL) ||
          spurdyn_output_text(out, "measured_deviations.csv", measured_text))) {
+        spurdyn_study_destroy(copy);
+        return EXIT_RUNTIME;
+    }
+    if (with_file && fe_text &&
+        (spurdyn_study_set(copy, "mesh.fe_cache", ".", 0, NULL) ||
+         spurdyn_output_text(out, fe_name, fe_text))) {
         spurdyn_study_destroy(copy);
         return EXIT_RUNTIME;
     }

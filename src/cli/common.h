@@ -64,6 +64,17 @@ int cli_parse(const cli_command *cmd, int argc, char **argv, cli_options *opt);
  * EXIT_OK or reports the error and returns EXIT_INPUT. */
 int cli_load_study(const cli_options *opt, spurdyn_study **out);
 
+/* A whole regular file's text (NUL-terminated), or NULL with errno set, or
+ * *why when it is not a regular file. */
+char *cli_read_file(const char *path, size_t *len, const char **why);
+
+/* mesh.model = fe: reads the geometry's stiffness table from mesh.fe_cache,
+ * or computes and stores it there first, and gives it to the study
+ * (fe_stiffness.c). EXIT_OK when the study does not ask for it. */
+int cli_load_fe(const cli_options *opt, spurdyn_study *s);
+/* The table's text and its file name, for --out folders; NULL without. */
+const char *cli_fe_table(const char **name);
+
 /* Prints "spurdyn: error: <origin>: <key>: <message>" where the origin is
  * the study file and line, or the --set override, that set diag->key. */
 void cli_report(const cli_options *opt, const spurdyn_study *study, spurdyn_status st,
