@@ -55,6 +55,7 @@ static PyObject *raise_study_error(spurdyn_status st, const spurdyn_diagnostic *
 typedef struct {
     PyObject_HEAD spurdyn_study *s;
     PyObject *measured; /* a capsule owning errors.measured_file's curves, or NULL */
+    PyObject *fe;       /* a capsule owning mesh.model = fe's stiffness table, or NULL */
 } StudyObject;
 
 static PyTypeObject StudyType;
@@ -75,6 +76,7 @@ static void study_dealloc(StudyObject *self)
 {
     spurdyn_study_destroy(self->s);
     Py_XDECREF(self->measured);
+    Py_XDECREF(self->fe);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
@@ -149,6 +151,48 @@ static PyObject *study_set_measured(StudyObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+static void fe_free(PyObject *capsule)
+{
+    spurdyn_fe_stiffness_free(PyCapsule_GetPointer(capsule, "spurdyn.fe"));
+}
+
+/* set_fe_stiffness(csv_text): mesh.model = fe's table, parsed and given to
+ * the study (kept as long as the study or a copy of it). */
+static PyObject *study_set_fe_stiffness(StudyObject *self, PyObject *args)
+{
+    const char *text;
+    if (!PyArg_ParseTuple(args, "s", &text))
+        return NULL;
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_fe_stiffness *f = NULL;
+    spurdyn_status st = spurdyn_fe_stiffness_parse(text, &f, &d);
+    if (st)
+        return raise_study_error(st, &d);
+    PyObject *cap = PyCapsule_New(f, "spurdyn.fe", fe_free);
+    if (!cap) {
+        spurdyn_fe_stiffness_free(f);
+        return NULL;
+    }
+    Py_XDECREF(self->fe);
+    self->fe = cap;
+    spurdyn_study_set_fe_stiffness(self->s, f);
+    Py_RETURN_NONE;
+}
+
+/* geometry_hash(): the hash that names the geometry's fe table. */
+static PyObject *study_geometry_hash(StudyObject *self, PyObject *unused)
+{
+    (void)unused;
+    char hash[SPURDYN_GEOMETRY_HASH_LEN];
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_status st = spurdyn_study_geometry_hash(self->s, hash, &d);
+    if (st)
+        return raise_study_error(st, &d);
+    return PyUnicode_FromString(hash);
+}
+
 static PyObject *study_dump(StudyObject *self, PyObject *unused)
 {
     (void)unused;
@@ -171,6 +215,8 @@ static PyObject *study_copy(StudyObject *self, PyObject *unused)
     if (c) {
         Py_XINCREF(self->measured);
         c->measured = self->measured;
+        Py_XINCREF(self->fe);
+        c->fe = self->fe;
     }
     return (PyObject *)c;
 }
@@ -183,6 +229,10 @@ static PyMethodDef study_methods[] = {
     {"copy", (PyCFunction)study_copy, METH_NOARGS, "copy(): an independent copy"},
     {"set_measured", (PyCFunction)study_set_measured, METH_VARARGS,
      "set_measured(csv_text): the curves of errors.measured_file"},
+    {"set_fe_stiffness", (PyCFunction)study_set_fe_stiffness, METH_VARARGS,
+     "set_fe_stiffness(csv_text): mesh.model = fe's stiffness table"},
+    {"geometry_hash", (PyCFunction)study_geometry_hash, METH_NOARGS,
+     "geometry_hash(): the hash that names the geometry's fe table"},
     {NULL, NULL, 0, NULL},
 };
 

@@ -48,6 +48,8 @@ class Study:
     def __init__(self, source=None, **sections):
         self._s = _spurdyn.Study()
         self._folder = None  # where a study file's measured-deviation file is found
+        self._fe_folder = None  # where a relative mesh.fe_cache is, None: the working folder
+        self._fe_hash = None  # the geometry whose fe table the study holds
         if source in CASES:
             self._s.set("study.case", source)
         elif source is not None:
@@ -59,6 +61,7 @@ class Study:
                 e.file = os.fspath(source)
                 raise
             self._folder = os.path.dirname(os.fspath(source))
+            self._fe_folder = self._folder
             self._load_measured(self._folder)
         for name, value in sections.items():
             if isinstance(value, dict):
@@ -72,6 +75,8 @@ class Study:
         self._s.set(key, _text(value))
         if key == "errors.measured_file":
             self._load_measured(None)
+        if key == "mesh.fe_cache":
+            self._fe_folder = None
         return self
 
     def _load_measured(self, folder):
@@ -89,6 +94,40 @@ class Study:
             e.file = path
             raise
 
+    def _load_fe(self):
+        """With mesh.model = fe, reads the geometry's stiffness table from
+        mesh.fe_cache (as the program does; the program also computes a
+        missing one, which the package leaves to it)."""
+        if self.get("mesh.model") != "fe":
+            return
+        h = self._s.geometry_hash()
+        if h == self._fe_hash:
+            return
+        name = self.get("mesh.fe_cache")
+        if name == "user":
+            xdg = os.environ.get("XDG_CACHE_HOME", "")
+            base = xdg if os.path.isabs(xdg) else os.path.join(os.path.expanduser("~"), ".cache")
+            folder = os.path.join(base, "spurdyn", "fe")
+        elif os.path.isabs(name) or not self._fe_folder:
+            folder = name
+        else:
+            folder = os.path.join(self._fe_folder, name)
+        path = os.path.join(folder, "fe-stiffness-%s.csv" % h)
+        if not os.path.isfile(path):
+            e = StudyError("fe: no finite-element stiffness table for this geometry (%s) in "
+                           "'%s': `spurdyn mesh` on the study computes and stores it there "
+                           "(with gmsh and calculix-ccx)" % (h, folder))
+            e.key, e.line, e.status = "mesh.model", 0, "SPURDYN_ERR_RANGE"
+            raise e
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        try:
+            self._s.set_fe_stiffness(text)
+        except StudyError as e:
+            e.file = path
+            raise
+        self._fe_hash = h
+
     def get(self, key):
         """The value of "section.key", as the study text writes it."""
         return self._s.get(key)
@@ -100,6 +139,7 @@ class Study:
     def copy(self):
         c = Study.__new__(Study)
         c._s = self._s.copy()
+        c._folder, c._fe_folder, c._fe_hash = self._folder, self._fe_folder, self._fe_hash
         return c
 
     def __repr__(self):
@@ -183,7 +223,9 @@ def _flat(d, prefix=""):
 
 
 def _study(s):
-    return s._s if isinstance(s, Study) else Study(s)._s
+    s = s if isinstance(s, Study) else Study(s)
+    s._load_fe()
+    return s._s
 
 
 def mesh(study):

@@ -57,6 +57,28 @@ def test_measured_deviations_equal_the_command():
     assert spurdyn.simulate(study.copy()).to_dict() == want
 
 
+def test_fe_stiffness_equals_the_command(tmp_path):
+    # the study names its table's folder relative to itself; a copy shares
+    # the table; a --set folder is taken from the working folder
+    path = os.path.join(SOURCE, "studies", "optimise-fe-case-a.ini")
+    study = spurdyn.Study(path)
+    assert spurdyn.mesh(study).to_dict() == cli_json("mesh", path)
+    assert spurdyn.simulate(study.copy()).to_dict() == cli_json("simulate", path)
+    cache = os.path.join(SOURCE, "studies", "fe-cache")
+    other = spurdyn.Study(**{"mesh.model": "fe", "mesh.fe_cache": cache})
+    assert spurdyn.mesh(other).to_dict() == cli_json(
+        "mesh", "--set", "mesh.model=fe", "--set", "mesh.fe_cache=" + cache)
+    assert spurdyn.mesh(other).stiffness_model == "fe"
+
+
+def test_fe_stiffness_missing_names_the_key(tmp_path):
+    study = spurdyn.Study(**{"mesh.model": "fe", "mesh.fe_cache": str(tmp_path)})
+    with pytest.raises(spurdyn.StudyError) as e:
+        spurdyn.mesh(study)
+    assert e.value.key == "mesh.model" and "7cc0d93674082534" in str(e.value)
+    assert "spurdyn mesh" in str(e.value)
+
+
 def test_dump_reads_back_to_the_same_study():
     study = spurdyn.Study("chaari", relief={"type": "tip", "amount_um": 12.5})
     text = study.dump()
