@@ -46,8 +46,10 @@ static __attribute__((unused)) spurdyn_study_config design_config(const char *co
     return design_config_measured(sets, NULL);
 }
 
-/* NULL-terminated list of "section.key=value". Returns 0 on success. */
-static __attribute__((unused)) int design_make(design *d, const char *const *sets)
+/* NULL-terminated list of "section.key=value", and the table of
+ * mesh.model = fe (may be NULL). Returns 0 on success. */
+static __attribute__((unused)) int design_make_fe(design *d, const char *const *sets,
+                                                  const spurdyn_fe_stiffness *fe)
 {
     memset(d, 0, sizeof *d);
     spurdyn_study *s;
@@ -59,6 +61,7 @@ static __attribute__((unused)) int design_make(design *d, const char *const *set
             spurdyn_study_destroy(s);
             return -1;
         }
+    spurdyn_study_set_fe_stiffness(s, fe);
     int rc = spurdyn_study_resolve(s, &d->cfg, &diag) ||
              spurdyn_case_build(&d->cfg.base, NULL, NULL, &d->cm, &diag);
     if (rc)
@@ -70,6 +73,12 @@ static __attribute__((unused)) int design_make(design *d, const char *const *set
     d->model = d->cm.model;
     spurdyn_study_destroy(s);
     return rc;
+}
+
+/* The same without a finite-element table. */
+static __attribute__((unused)) int design_make(design *d, const char *const *sets)
+{
+    return design_make_fe(d, sets, NULL);
 }
 
 static __attribute__((unused)) void design_free(design *d)

@@ -136,28 +136,6 @@ static double pair_difference(const spurdyn_mesh_table *a, const spurdyn_mesh_ta
     return worst;
 }
 
-static int fe_design(design *d, const spurdyn_fe_stiffness *f, const char *const *sets)
-{
-    memset(d, 0, sizeof *d);
-    spurdyn_study *s;
-    spurdyn_diagnostic diag;
-    spurdyn_study_create(&s);
-    spurdyn_study_assign(s, "mesh.model=fe", &diag);
-    for (int i = 0; sets && sets[i]; i++)
-        spurdyn_study_assign(s, sets[i], &diag);
-    spurdyn_study_set_fe_stiffness(s, f);
-    int rc = spurdyn_study_resolve(s, &d->cfg, &diag) ||
-             spurdyn_case_build(&d->cfg.base, NULL, NULL, &d->cm, &diag);
-    if (rc)
-        printf("# design failed: %s: %s\n", diag.key, diag.message);
-    d->c = d->cfg.base;
-    d->g = d->cm.geometry;
-    d->table = d->cm.table;
-    d->model = d->cm.model;
-    spurdyn_study_destroy(s);
-    return rc;
-}
-
 static void from_energy(void)
 {
     design e;
@@ -177,7 +155,7 @@ static void from_energy(void)
         spurdyn_fe_stiffness *f = parse(text, &diag);
         free(text);
         design d;
-        if (!ok(f && !fe_design(&d, f, NULL),
+        if (!ok(f && !design_make_fe(&d, SETS("mesh.model=fe"), f),
                 "the energy model's stiffness at %d positions "
                 "per cycle builds an fe-model design",
                 positions)) {

@@ -86,10 +86,15 @@ class Study:
         if name == "none":
             return
         path = name if os.path.isabs(name) or not folder else os.path.join(folder, name)
+        self._give(path, self._s.set_measured)
+
+    @staticmethod
+    def _give(path, setter):
+        """Gives a file's text to the study's setter; its errors name the file."""
         with open(path, encoding="utf-8") as f:
             text = f.read()
         try:
-            self._s.set_measured(text)
+            setter(text)
         except StudyError as e:
             e.file = path
             raise
@@ -119,13 +124,7 @@ class Study:
                            "(with gmsh and calculix-ccx)" % (h, folder))
             e.key, e.line, e.status = "mesh.model", 0, "SPURDYN_ERR_RANGE"
             raise e
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-        try:
-            self._s.set_fe_stiffness(text)
-        except StudyError as e:
-            e.file = path
-            raise
+        self._give(path, self._s.set_fe_stiffness)
         self._fe_hash = h
 
     def get(self, key):
