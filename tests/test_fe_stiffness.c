@@ -194,6 +194,50 @@ static void from_energy(void)
     design_free(&e);
 }
 
+/* The lanes compute what the scalar path does, operation for operation
+ * (tests/test_batch.c shows it for the energy model): with the fe table
+ * too, mixed relief designs give the same results bit for bit. */
+static void lanes(void)
+{
+    design e;
+    if (design_make(&e, SETS("operation.torque_Nm=100")))
+        return;
+    char *text = energy_as_fe(&e, 24);
+    spurdyn_diagnostic diag;
+    spurdyn_fe_stiffness *f = parse(text, &diag);
+    free(text);
+    design_free(&e);
+    static const char *const amounts[] = {"relief.amount_um=0", "relief.amount_um=8",
+                                          "relief.amount_um=14", "relief.amount_um=22"};
+    design d[4];
+    spurdyn_case_run one[4], many[4];
+    for (int i = 0; i < 4; i++) {
+        design_make_fe(&d[i],
+                       SETS("mesh.model=fe", "relief.type=tip", amounts[i],
+                            i % 2 ? "mesh.extended_contact=true" : "mesh.extended_contact=false"),
+                       f);
+        one[i] = (spurdyn_case_run){.c = &d[i].c};
+        many[i] = one[i];
+    }
+    spurdyn_case_run_many(one, 4, 1);
+    for (int lanes = 4; lanes <= 8; lanes *= 2) {
+        spurdyn_case_run_many(many, 4, lanes);
+        bool same = true;
+        for (int i = 0; i < 4; i++)
+            same = same && !one[i].status && !many[i].status &&
+                   one[i].result.rms_accel[0] == many[i].result.rms_accel[0] &&
+                   one[i].result.ppdte == many[i].result.ppdte;
+        ok(same,
+           "%d lanes: four fe-model designs (relief 0-22 um, with and without extended "
+           "contact) equal the scalar runs bit for bit (RMS %.6g, %.6g, %.6g, %.6g)",
+           lanes, one[0].result.rms_accel[0], one[1].result.rms_accel[0],
+           one[2].result.rms_accel[0], one[3].result.rms_accel[0]);
+    }
+    for (int i = 0; i < 4; i++)
+        design_free(&d[i]);
+    spurdyn_fe_stiffness_free(f);
+}
+
 static void refusals(void)
 {
     design e;
@@ -256,6 +300,7 @@ int main(void)
     reader();
     hashes();
     from_energy();
+    lanes();
     refusals();
     return done_testing();
 }
