@@ -27,6 +27,8 @@
   1); bad options exit 2.
 - The family driver: members, bores, its table from case A's summary, and
   a member spurdyn refuses (undercut) listed with the reason.
+- The shared compliance of tools/fe_coupling.py, read back from two runs
+  made with a known one.
 - The pair-stiffness table `mesh.model = fe` reads: each on-path pair's
   load over the STE, in a format spurdyn parses; and spurdyn's side of
   computing it when missing, with a stand-in tool: what it asks the tool
@@ -352,6 +354,32 @@ ok(r.returncode == 0 and abs(k_mean / k_want - 1) < 1e-6,
    "spurdyn reads the tool's table: mean mesh stiffness %.6g N/m, the integral of the linear "
    "pair stiffness over the path per base pitch %.6g (%s)" % (k_mean, k_want, r.stderr[-200:]))
 shutil.rmtree(cache, ignore_errors=True)
+
+# the shared compliance: rows of two runs made by the series model itself
+# (c_b = 1e-9 m/N shared, c_p = 3e-9 per pair), one sharing 2000 of
+# 3500 N, the other carrying alone, at a roll on [B, D]
+import fe_coupling  # noqa: E402
+
+geo = {"base_pitch_mm": 8.8564, "roll_lpstc_mm": 8.298, "roll_hpstc_mm": 11.529}
+
+
+def _row(roll, loads_N, ste_um):
+    row = {"roll_mm": str(roll), "torque_Nm": "100", "ste_fe_um": repr(ste_um)}
+    for k in model.CONTACT_TEETH:
+        row["load_pair%+d_N" % k] = repr(loads_N.get(k, 0.0))
+    return row
+
+
+c_b, c_p = 1e-9, 3e-9
+u = {9.0: _row(9.0, {0: 2000.0, 1: 1500.0}, 1e6 * (c_b * 3500 + c_p * 2000))}
+rel = {9.0: _row(9.0, {0: 3500.0}, 1e6 * (c_b + c_p) * 3500)}
+found = fe_coupling.shared_compliance(u, rel, geo)
+ok(len(found) == 1 and abs(found[0]["c_b"] / c_b - 1) < 1e-12 and
+   abs(found[0]["c_alone"] / (c_b + c_p) - 1) < 1e-12,
+   "the shared compliance of a series model comes back: %s" % found)
+rel_off = {9.0: _row(9.0, {0: 3000.0, 1: 500.0}, 1.0)}
+ok(fe_coupling.shared_compliance(u, rel_off, geo) == [],
+   "a relieved position where the load is shared gives nothing")
 
 # spurdyn's side of computing a missing table, with a stand-in tool that
 # records its arguments and writes a given table (no finite elements)
