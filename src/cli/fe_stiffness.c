@@ -123,7 +123,9 @@ static char *compute(const cli_options *opt, const char *hash, double torque, co
                 hash, dest, missing);
         return NULL;
     }
-    char work[] = "/tmp/spurdyn-fe-XXXXXX";
+    char work[PATH_MAX];
+    const char *tmp = getenv("TMPDIR");
+    snprintf(work, sizeof work, "%s/spurdyn-fe-XXXXXX", tmp && tmp[0] == '/' ? tmp : "/tmp");
     if (!mkdtemp(work)) {
         fprintf(stderr, "spurdyn: error: mesh.model = fe: cannot create a temporary folder: %s\n",
                 strerror(errno));
@@ -168,8 +170,11 @@ static char *compute(const cli_options *opt, const char *hash, double torque, co
         execvp(argv[0], (char *const *)argv);
         _exit(127);
     }
-    int status = 0;
-    if (pid < 0 || waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status)) {
+    int status = 0, waited = -1;
+    if (pid > 0) /* an interrupt reaches the tool too: wait for it to stop */
+        while ((waited = waitpid(pid, &status, 0)) < 0 && errno == EINTR)
+            ;
+    if (pid < 0 || waited < 0 || !WIFEXITED(status) || WEXITSTATUS(status)) {
         fprintf(stderr, "spurdyn: error: mesh.model = fe: the finite-element tool %s failed (%s)\n",
                 tool,
                 pid < 0                      ? strerror(errno)
