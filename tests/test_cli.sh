@@ -277,6 +277,15 @@ check "a sweep over a [gear] key with mesh.model = fe: exit 2" run 2 run \
     "$SRC/studies/table-gear-family.ini" --set mesh.model=fe --set "mesh.fe_cache=$work/fec" \
     --out "$work/o-fe5"
 check "  names the axis" err_has "sweep.axis1: gear.z1 changes the tooth bodies"
+# a thin rim (s_R / h_t 0.33): the formulas refuse it, the fe model takes it
+# with ISO 6336-3's warning (its table here: case A's, relabelled)
+sed 's/^# geometry_hash = .*/# geometry_hash = 83b8a1afeb2de9ed/' "$fe_table" \
+    >"$work/fec/fe-stiffness-83b8a1afeb2de9ed.csv"
+check "a rim below 0.5: the energy model refuses it (exit 2)" run 2 mesh \
+    --set gear.bore_radius1_mm=24
+check "  mesh.model = fe takes it (exit 0)" run 0 mesh --set gear.bore_radius1_mm=24 \
+    --set mesh.model=fe --set "mesh.fe_cache=$work/fec"
+check "  with the rim's warning" err_has "warning: pinion rim s_R / h_t (ISO 6336-3: avoid below 0.5"
 check "a --out folder keeps the table and reruns on its own" run 0 mesh --set mesh.model=fe \
     --set "mesh.fe_cache=$work/fec" --out "$work/o-fe3" --quiet
 check "  the copy and mesh.fe_cache = ." bash -c "cmp '$fe_table' '$work/o-fe3/fe-stiffness-7cc0d93674082534.csv' && grep -q '^fe_cache = \.$' '$work/o-fe3/study.ini'"

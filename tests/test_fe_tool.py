@@ -355,6 +355,25 @@ ok(r.returncode == 0 and abs(k_mean / k_want - 1) < 1e-6,
    "pair stiffness over the path per base pitch %.6g (%s)" % (k_mean, k_want, r.stderr[-200:]))
 shutil.rmtree(cache, ignore_errors=True)
 
+# a gear whose body spurdyn's formulas do not cover still reaches the
+# finite elements: spurdyn's runs then only steer the turns
+dump_, info_, sets_, refused_ = fe_reference.spurdyn_side(SPURDYN, None,
+                                                         ["gear.bore_radius1_mm=24",
+                                                          "mesh.model=energy"])
+ok(refused_ and "rim" in refused_ and "mesh.model=constant" in sets_ and
+   info_["geometry"]["hash"] and info_["stiffness_model"] == "constant",
+   "a rim below ISO 6336-3's 0.5 (bore radius 24 mm): spurdyn's model refuses it, a constant "
+   "stiffness steers the solves (%s)" % (refused_ or "").splitlines()[-1][:120])
+dump_, info_, sets_, refused_ = fe_reference.spurdyn_side(SPURDYN, None,
+                                                         ["gear.bore_radius1_mm=0.3"])
+ok(refused_ and "fillet-foundation fit" in refused_,
+   "a 0.3 mm bore, outside the fillet-foundation fit, likewise")
+try:
+    fe_reference.spurdyn_side(SPURDYN, None, ["gear.z1=12"])
+    ok(False, "an undercut pinion is refused outright")
+except fe_reference.Failure as e:
+    ok(e.status == 2 and "undercut" in str(e), "an undercut pinion is refused outright (exit 2)")
+
 # the shared compliance: rows of two runs made by the series model itself
 # (c_b = 1e-9 m/N shared, c_p = 3e-9 per pair), one sharing 2000 of
 # 3500 N, the other carrying alone, at a roll on [B, D]

@@ -48,11 +48,43 @@ from ccx import read_dat  # noqa: E402
 from geometry import Gear, Pair  # noqa: E402
 from model import CONTACT_TEETH, GeoWriter, read_msh2, write_inp  # noqa: E402
 from plot import line_plot  # noqa: E402
-from spurdyn_tool import Failure, main_exit, read_study, run, spurdyn_command  # noqa: E402
+from spurdyn_tool import (Failure, main_exit, read_dump, read_study, run,  # noqa: E402
+                          spurdyn_command)
 
 
 # contact surfaces keep the faces this close to where the flanks touch
 REACH_MM = 1.0
+
+
+# ISO 6336-1's mesh stiffness per face width of solid standard gears,
+# c_gamma_alpha about 18.7 N/(mm um) (case A: 18.74): the size of the
+# constant stiffness that steers the turns when spurdyn's model refuses
+STEER_STIFFNESS_N_PER_M2 = 1.87e10
+
+
+def spurdyn_side(exe, study, sets):
+    """The study and spurdyn's view of it: (dump, `spurdyn mesh --json`, the
+    sets spurdyn's runs take, the refusal or None). Where spurdyn's own
+    stiffness model refuses the gear (a bore or rim its formulas do not
+    cover) the finite elements still solve it; spurdyn then runs with a
+    constant stiffness of ISO's size, which only steers the turns, and its
+    columns are left out."""
+    try:
+        dump, info = read_study(exe, study, sets)
+        return dump, info, sets, None
+    except Failure as e:
+        if e.status != 2:
+            raise
+        refused = str(e)
+    dump = read_dump(exe, study, sets)
+    b = 1e-3 * float(dump["gear"]["face_width_mm"])
+    steer = sets + ["mesh.model=constant",
+                    "mesh.constant_stiffness_N_per_m=%.6g" % (STEER_STIFFNESS_N_PER_M2 * b)]
+    try:
+        info = json.loads(run(exe, "mesh", study, steer, "--json", "--quiet"))
+    except Failure:
+        raise Failure(2, refused)  # the gear itself cannot be built
+    return dump, info, steer, refused
 
 
 def read_csv(path):
@@ -340,7 +372,10 @@ def main(argv):
             raise Failure(1, "%s is not installed: the finite-element reference needs the Debian "
                           "package %s (apt-get install gmsh calculix-ccx)" % (tool, package))
     exe = spurdyn_command(args.spurdyn)
-    dump, info = read_study(exe, args.study, args.set)
+    dump, info, spurdyn_sets, refused = spurdyn_side(exe, args.study, args.set)
+    if refused and not args.quiet:
+        print("fe: spurdyn's stiffness model refuses this gear, so its columns are left out "
+              "(%s)" % refused.splitlines()[-1], file=sys.stderr)
     base_torque = float(dump["operation"]["torque_Nm"])
     try:
         torques = ([float(t) for t in args.torques.split(",")] if args.torques
@@ -370,7 +405,8 @@ def main(argv):
         for t in torques:
             for ext, into in (("false", pe), ("true", pe_ext)):
                 d = os.path.join(work, "pe%g_%s" % (t, ext))
-                sets = args.set + ["operation.torque_Nm=%.17g" % t, "mesh.extended_contact=" + ext]
+                sets = spurdyn_sets + ["operation.torque_Nm=%.17g" % t,
+                                       "mesh.extended_contact=" + ext]
                 model[(t, ext)] = json.loads(run(exe, "mesh", args.study, sets, "--out", d,
                                                  "--json", "--quiet"))
                 into[t] = read_csv(os.path.join(d, "mesh.csv"))
@@ -443,8 +479,13 @@ def main(argv):
         nodes = [n for _, n, _, _ in solved]
         elems = [e for _, _, e, _ in solved]
         geo = solved[0][3]
+        if refused:  # spurdyn's runs only steered the turns
+            for r in rows:
+                for key in ("ste_model_um", "ste_model_extended_um",
+                            "mesh_stiffness_model_N_per_m"):
+                    r[key] = float("nan")
         summary = summarise(rows, pair, torques, info, model, h, hb, args, nodes, elems,
-                            time.time() - started)
+                            time.time() - started, refused)
         table = None
         if dump["relief"]["type"] == "none" and base_torque in torques:
             table = pair_stiffness_text(pair_stiffness(rows, pair, base_torque),
@@ -458,14 +499,22 @@ def main(argv):
     return 0
 
 
-def summarise(rows, pair, torques, info, model, h, hb, args, n_nodes, n_elems, seconds):
+# the summary's fields that are spurdyn's (None where its model refused the gear)
+MODEL_FIELDS = ("mean_mesh_stiffness_model_N_per_m", "mean_stiffness_model_over_fe",
+                "mean_ste_model_um", "ppste_model_um", "ppste_model_extended_um",
+                "largest_ste_difference", "largest_ste_difference_extended",
+                "contact_start_model_extended_mm", "contact_end_model_extended_mm")
+
+
+def summarise(rows, pair, torques, info, model, h, hb, args, n_nodes, n_elems, seconds,
+              refused=None):
     out = {"study": info["study"], "mesh_size_mm": h, "body_size_mm": hb,
            "penalty_MPa_per_mm": args.penalty, "positions": args.positions,
            "nodes_min": min(n_nodes), "nodes_max": max(n_nodes),
            "elements_min": min(n_elems), "elements_max": max(n_elems), "seconds": seconds,
            "nominal_contact_start_mm": pair.roll_A, "nominal_contact_end_mm": pair.roll_E,
            "base_pitch_mm": pair.base_pitch, "iso_mesh_stiffness_N_per_m":
-           info["iso_mesh_stiffness"], "torques": []}
+           info["iso_mesh_stiffness"], "model_refused": refused, "torques": []}
     for t in torques:
         sel = [r for r in rows if r["torque_Nm"] == t]
         n = len(sel)
@@ -494,6 +543,8 @@ def summarise(rows, pair, torques, info, model, h, hb, args, n_nodes, n_elems, s
             "contact_start_mm": start, "contact_end_mm": end,
             "loaded_contact_ratio": (end - start) / pair.base_pitch if start is not None else None,
         })
+        if refused:
+            out["torques"][-1].update({k: None for k in MODEL_FIELDS})
     return out
 
 
@@ -520,6 +571,8 @@ def write_outputs(folder, rows, summary, geo, torques, table=None):
         sel = [r for r in rows if r["torque_Nm"] == t]
         x = [r["roll_mm"] for r in sel]
         series.append(("finite elements, %g N m" % t, x, [r["ste_fe_um"] for r in sel], False))
+        if summary["model_refused"]:
+            continue
         series.append(("spurdyn, nominal path, %g N m" % t, x,
                        [r["ste_model_um"] for r in sel], True))
         series.append(("spurdyn, extended contact, %g N m" % t, x,

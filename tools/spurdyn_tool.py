@@ -40,11 +40,17 @@ def run(exe, command, study, sets, *extra):
     return r.stdout
 
 
-def read_study(exe, study, sets):
-    """The resolved study (every key, as INI) and `spurdyn mesh --json`."""
+def read_dump(exe, study, sets):
+    """The resolved study: every key, as INI."""
     dump = configparser.ConfigParser(comment_prefixes=(";", "#"), inline_comment_prefixes=None)
     dump.read_string(run(exe, "mesh", study, sets, "--dump-study"))
-    return dump, json.loads(run(exe, "mesh", study, sets, "--json", "--quiet"))
+    return dump
+
+
+def read_study(exe, study, sets):
+    """The resolved study (every key, as INI) and `spurdyn mesh --json`."""
+    return read_dump(exe, study, sets), json.loads(run(exe, "mesh", study, sets, "--json",
+                                                       "--quiet"))
 
 
 def main_exit(name, main):

@@ -74,6 +74,13 @@ spurdyn_status spurdyn_case_build(const spurdyn_case *c, const spurdyn_case *lik
     if ((st = spurdyn_geometry_compute(&c->gear, &cm->geometry, diag)))
         return SPURDYN_ERR_GEOMETRY;
     cm->has_geometry = true;
+    if (c->mesh.model == SPURDYN_STIFFNESS_FE ||
+        (c->mesh.model == SPURDYN_STIFFNESS_CONSTANT && !c->mesh.constant_from_mean))
+        /* The body's stiffness comes from finite elements or is given, not
+         * from a formula that needs a gear body under the teeth: a rim
+         * below ISO 6336-3's 0.5 stays a warning. */
+        for (int i = 0; i < 2; i++)
+            cm->geometry.checks[SPURDYN_CHECK_RIM_PINION + i].is_error = false;
     if ((st = spurdyn_geometry_check(&cm->geometry, diag)))
         return SPURDYN_ERR_GEOMETRY;
     if (like && like->table && like_case && same_table(c, like_case)) {
