@@ -74,6 +74,11 @@ replay_journal = executable('fuzz_replay_journal', 'fuzz/fuzz_journal.c', 'fuzz/
 test('fuzz corpus journal', replay_journal,
   args : [meson.current_source_dir() / 'fuzz' / 'corpus-journal'],
   protocol : 'tap', suite : 'fuzz')
+replay_fe_table = executable('fuzz_replay_fe_table', 'fuzz/fuzz_fe_table.c', 'fuzz/replay.c',
+  dependencies : [spurdyn_dep])
+test('fuzz corpus fe table', replay_fe_table,
+  args : [meson.current_source_dir() / 'fuzz' / 'corpus-fe-table'],
+  protocol : 'tap', suite : 'fuzz')
 
 # The modules' include edges against the layers written down in the script.
 test('layers', python3, args : [files('test_layers.py'), meson.project_source_root()],

@@ -1,7 +1,8 @@
 #!/bin/sh
-# Fuzzes the study parser, validator and --set parser, and the journal's
-# record reader, with libFuzzer (clang, ASan + UBSan) for SECONDS in all
-# (default 300; two thirds and one third) and fails on any crash, leak or
+# Fuzzes the study parser, validator and --set parser, the journal's
+# record reader and the finite-element stiffness table's reader, with
+# libFuzzer (clang, ASan + UBSan) for SECONDS in all (default 300; a half,
+# a quarter and a quarter) and fails on any crash, leak or
 # sanitizer report. New crash reproducers land in tests/fuzz/crashes/ and
 # should be added to tests/fuzz/corpus/ once fixed (they are replayed by
 # every build's test suite). usage: sh tools/fuzz.sh [SECONDS]
@@ -17,6 +18,10 @@ srcs=$(find src -name '*.c' ! -path 'src/cli/*' ! -path 'src/output/*' ! -name '
 clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Wno-psabi \
     -D_XOPEN_SOURCE=700 -Iinclude -Ibuild/include -Isrc $(pkg-config --cflags ipopt) \
     tests/fuzz/fuzz_study.c $srcs -o "$out/fuzz_study" \
+    $(pkg-config --libs gsl inih nlopt ipopt fftw3) -fopenmp -lm
+clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -Wno-psabi \
+    -D_XOPEN_SOURCE=700 -Iinclude -Ibuild/include -Isrc $(pkg-config --cflags ipopt) \
+    tests/fuzz/fuzz_fe_table.c $srcs -o "$out/fuzz_fe_table" \
     $(pkg-config --libs gsl inih nlopt ipopt fftw3) -fopenmp -lm
 fuzz() { # fuzz NAME SECONDS: runs build-fuzz/NAME on a copy of its corpus
     local name=$1 secs=$2 corpus="$out/corpus-$1" log="$out/$1.log"
@@ -37,5 +42,6 @@ fuzz() { # fuzz NAME SECONDS: runs build-fuzz/NAME on a copy of its corpus
 clang -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
     -D_XOPEN_SOURCE=700 -Isrc/cli tests/fuzz/fuzz_journal.c src/cli/journal_record.c \
     -o "$out/fuzz_journal"
-fuzz fuzz_study "$((seconds - seconds / 3))" corpus
-fuzz fuzz_journal "$((seconds / 3))" corpus-journal
+fuzz fuzz_study "$((seconds - 2 * (seconds / 4)))" corpus
+fuzz fuzz_journal "$((seconds / 4))" corpus-journal
+fuzz fuzz_fe_table "$((seconds / 4))" corpus-fe-table
