@@ -436,6 +436,10 @@ def with_stand_in(which, cache_dir, *sets):
 
 if shutil.which("gmsh") and shutil.which("ccx"):
     cache = os.path.join(stand, "cache")
+    r = with_stand_in("good", "/proc/spurdyn-no-such/fe")
+    ok(r.returncode == 1 and "cannot be stored" in last_line(r) and
+       not os.path.exists(os.path.join(stand, "argv")),
+       "a cache folder that cannot be made: exit 1 before the tool runs (%s)" % last_line(r))
     r = with_stand_in("fail", cache)
     ok(r.returncode == 1 and "stand-in: solver failed" in r.stderr and not os.path.exists(cache),
        "a failing tool: exit 1, its message shown, no cache folder (%s)" % last_line(r))
@@ -458,7 +462,7 @@ if shutil.which("gmsh") and shutil.which("ccx"):
     ok(r.returncode == 0 and "computing" not in r.stderr,
        "the next run reads the cache and does not call the tool (%s)" % last_line(r))
 else:
-    for what in ("a failing tool", "another geometry", "computed and stored", "its arguments",
+    for what in ("an unwritable cache", "a failing tool", "another geometry", "computed and stored", "its arguments",
                  "announced", "the cache read"):
         skip(what, "gmsh or ccx not installed (spurdyn refuses before calling the tool)")
 shutil.rmtree(stand, ignore_errors=True)

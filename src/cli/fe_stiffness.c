@@ -96,6 +96,18 @@ static bool fe_tool(char *out, size_t size, char *exe, size_t exe_size)
     return access(out, R_OK) == 0;
 }
 
+/* Whether the table can be stored in dir: a staging folder can be made
+ * there (and is removed again, with any folder made for it). Checked
+ * before the minutes of the finite elements, not after. */
+static bool can_store(const char *dir, spurdyn_diagnostic *diag)
+{
+    spurdyn_output *o = NULL;
+    if (spurdyn_output_begin(dir, &o, diag))
+        return false;
+    spurdyn_output_abort(o);
+    return true;
+}
+
 static int remove_entry(const char *path, const struct stat *sb, int type, struct FTW *ftw)
 {
     (void)sb;
@@ -121,6 +133,15 @@ static char *compute(const cli_options *opt, const char *hash, double torque, co
                 "'%s', and %s is not installed to compute it (apt-get install gmsh "
                 "calculix-ccx), or copy a table computed elsewhere into that folder\n",
                 hash, dest, missing);
+        return NULL;
+    }
+    spurdyn_diagnostic diag;
+    spurdyn_diagnostic_clear(&diag);
+    if (!can_store(dest, &diag)) {
+        fprintf(stderr,
+                "spurdyn: error: mesh.fe_cache: the table of geometry %s cannot be stored in "
+                "'%s' (%s): name another folder\n",
+                hash, dest, diag.message);
         return NULL;
     }
     char work[PATH_MAX];
