@@ -35,6 +35,7 @@ import json
 import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -398,6 +399,8 @@ def main(argv):
     work = os.path.join(args.out, "work") if args.keep else tempfile.mkdtemp(prefix="spurdyn-fe-")
     os.makedirs(work, exist_ok=True)
     started = time.time()
+    # a termination (as an interrupt does) leaves through the cleanup below
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(128 + signal.SIGTERM))
     try:
         # spurdyn's loaded STE with pairs on the nominal path only and with
         # contact outside it (mesh.extended_contact)
