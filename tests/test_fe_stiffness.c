@@ -122,6 +122,19 @@ static char *energy_as_fe(const design *e, int positions)
     return text;
 }
 
+/* Case A (into e) and its energy-model stiffness as a parsed fe table at
+ * 24 positions; NULL if either fails. */
+static spurdyn_fe_stiffness *case_a_as_fe(design *e)
+{
+    if (design_make(e, SETS("operation.torque_Nm=100")))
+        return NULL;
+    char *text = energy_as_fe(e, 24);
+    spurdyn_diagnostic diag;
+    spurdyn_fe_stiffness *f = parse(text, &diag);
+    free(text);
+    return f;
+}
+
 /* The largest relative difference of the pair stiffness from roll_A to
  * roll_A + length. */
 static double pair_difference(const spurdyn_mesh_table *a, const spurdyn_mesh_table *b,
@@ -200,13 +213,10 @@ static void from_energy(void)
 static void lanes(void)
 {
     design e;
-    if (design_make(&e, SETS("operation.torque_Nm=100")))
-        return;
-    char *text = energy_as_fe(&e, 24);
-    spurdyn_diagnostic diag;
-    spurdyn_fe_stiffness *f = parse(text, &diag);
-    free(text);
+    spurdyn_fe_stiffness *f = case_a_as_fe(&e);
     design_free(&e);
+    if (!ok(f != NULL, "case A's stiffness as an fe table"))
+        return;
     static const char *const amounts[] = {"relief.amount_um=0", "relief.amount_um=8",
                                           "relief.amount_um=14", "relief.amount_um=22"};
     design d[4];
@@ -241,12 +251,12 @@ static void lanes(void)
 static void refusals(void)
 {
     design e;
-    if (design_make(&e, SETS("operation.torque_Nm=100")))
-        return;
-    char *text = energy_as_fe(&e, 24);
+    spurdyn_fe_stiffness *f = case_a_as_fe(&e);
     spurdyn_diagnostic diag;
-    spurdyn_fe_stiffness *f = parse(text, &diag);
-    free(text);
+    if (!ok(f != NULL, "case A's stiffness as an fe table")) {
+        design_free(&e);
+        return;
+    }
     /* another shift: another tooth body */
     spurdyn_study_config c = design_config(SETS("gear.x1=0.1"));
     spurdyn_geometry g;
