@@ -52,6 +52,9 @@ static void reader(void)
         {"# geometry_hash = 0123456789abcdef\n# torque_Nm = 100\nroll_mm,pair_stiffness_N_per_m\n"
          "1,1e8,3\n",
          "line 4: pair_stiffness_N_per_m is not a number"},
+        {"# geometry_hash = 0123456789abcdef\n# torque_Nm = 100\nroll_mm,pair_stiffness_N_per_m\n"
+         "1,1e8\n2,7.7e92\n",
+         "line 5: pair stiffness outside [1, 1e13] N/m"},
         {"# geometry_hash = 0123\n", "line 1: geometry_hash is not 16 hex digits"},
         {"# geometry_hash = 0123456789abcdef\n# torque_Nm = -5\n", "line 2: torque_Nm"},
         {"# torque_Nm = 100\nroll_mm,pair_stiffness_N_per_m\n1,1e8\n2,1e8\n3,1e8\n4,1e8\n5,1e8\n",

@@ -49,7 +49,7 @@ typedef enum spurdyn_stiffness_model {
  *   ...
  *
  * Other '#' lines are comments. Rolls (pinion roll length from T1) strictly
- * increase; at least 5 rows; stiffnesses positive. The stiffness of a pair
+ * increase; at least 5 rows; stiffnesses in [1, 1e13] N/m. The stiffness of a pair
  * is its load over the loaded static TE, taken from an unrelieved model. */
 typedef struct spurdyn_fe_stiffness spurdyn_fe_stiffness;
 

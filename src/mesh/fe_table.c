@@ -156,6 +156,8 @@ spurdyn_status spurdyn_fe_stiffness_parse(const char *csv, spurdyn_fe_stiffness 
             return fail(f, diag, lineno, "pair_stiffness_N_per_m is not a number");
         if (!isfinite(roll) || !(k > 0.0 && isfinite(k)))
             return fail(f, diag, lineno, "a roll or stiffness that is not finite and positive");
+        if (!(k >= 1.0 && k <= 1e13)) /* the range of a mesh stiffness key */
+            return fail(f, diag, lineno, "pair stiffness outside [1, 1e13] N/m");
         roll *= 1e-3;
         if (f->n && !(roll > f->roll[f->n - 1]))
             return fail(f, diag, lineno, "rolls must increase from row to row");
@@ -238,7 +240,7 @@ spurdyn_status mesh_fe_nodes(const spurdyn_fe_stiffness *f, const spurdyn_geomet
     gsl_interp_accel_free(acc);
     gsl_interp_free(ip);
     for (int i = 0; i < n; i++)
-        if (!(k[i] > 0.0))
+        if (!(k[i] > 0.0 && isfinite(k[i])))
             return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, "mesh.model",
                                           "the finite-element stiffness table, carried to the "
                                           "end of the path, gives %g N/m at %.4f mm",
