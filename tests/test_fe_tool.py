@@ -374,6 +374,34 @@ try:
 except fe_reference.Failure as e:
     ok(e.status == 2 and "undercut" in str(e), "an undercut pinion is refused outright (exit 2)")
 
+# --reuse: case A's stored solves (results/fe-case-a, 24 positions) against
+# spurdyn again, without the finite elements: the FE columns come back as
+# stored, and with the fe table and extended contact the largest STE
+# difference is docs/validation.md's 7.7 % (bound: the 10 % asked of it)
+reuse_out = tempfile.mkdtemp(prefix="spurdyn-fe-reuse-")
+stored = os.path.join(ROOT, "results", "fe-case-a")
+r = subprocess.run([sys.executable, tool, os.path.join(ROOT, "studies", "case-a.ini"), "--reuse",
+                    stored, "--out", reuse_out, "--spurdyn", SPURDYN, "--set", "mesh.model=fe",
+                    "--set", "mesh.fe_cache=" + os.path.join(ROOT, "studies", "fe-cache"),
+                    "--quiet"], capture_output=True, text=True)
+same_fe = False
+if r.returncode == 0:
+    with open(os.path.join(stored, "fe.csv")) as f:
+        a = [(x["roll_mm"], x["torque_Nm"], x["ste_fe_um"]) for x in csv.DictReader(f)]
+    with open(os.path.join(reuse_out, "fe.csv")) as f:
+        b = [(x["roll_mm"], x["torque_Nm"], x["ste_fe_um"]) for x in csv.DictReader(f)]
+    same_fe = len(a) == 48 and all(abs(float(p[2]) / float(q[2]) - 1) < 1e-9
+                                   for p, q in zip(a, b))
+    with open(os.path.join(reuse_out, "fe_summary.json")) as f:
+        worst = abs(json.load(f)["torques"][0]["largest_ste_difference_extended"])
+else:
+    worst = float("nan")
+ok(same_fe, "--reuse gives back the stored solves' STE at all 48 positions and torques (%s)"
+   % r.stderr.strip()[-200:])
+ok(worst < 0.10, "case A at 100 N m on its fe table with extended contact: largest STE "
+   "difference to FE %.3f" % worst)
+shutil.rmtree(reuse_out, ignore_errors=True)
+
 # the shared compliance: rows of two runs made by the series model itself
 # (c_b = 1e-9 m/N shared, c_p = 3e-9 per pair), one sharing 2000 of
 # 3500 N, the other carrying alone, at a roll on [B, D]
