@@ -180,6 +180,22 @@ static PyObject *study_set_fe_stiffness(StudyObject *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+/* path(key, folder): a path key's file or folder, relative to the study
+ * file's folder as spurdyn_study_path says (folder may be None). */
+static PyObject *study_path(StudyObject *self, PyObject *args)
+{
+    const char *key, *folder;
+    if (!PyArg_ParseTuple(args, "sz", &key, &folder))
+        return NULL;
+    char out[4096];
+    spurdyn_diagnostic d;
+    spurdyn_diagnostic_clear(&d);
+    spurdyn_status st = spurdyn_study_path(self->s, key, folder, out, sizeof out, &d);
+    if (st)
+        return raise_study_error(st, &d);
+    return PyUnicode_FromString(out);
+}
+
 /* geometry_hash(): the hash that names the geometry's fe table. */
 static PyObject *study_geometry_hash(StudyObject *self, PyObject *unused)
 {
@@ -231,6 +247,8 @@ static PyMethodDef study_methods[] = {
      "set_measured(csv_text): the curves of errors.measured_file"},
     {"set_fe_stiffness", (PyCFunction)study_set_fe_stiffness, METH_VARARGS,
      "set_fe_stiffness(csv_text): mesh.model = fe's stiffness table"},
+    {"path", (PyCFunction)study_path, METH_VARARGS,
+     "path(key, folder): a path key's file or folder, relative to the study file's folder"},
     {"geometry_hash", (PyCFunction)study_geometry_hash, METH_NOARGS,
      "geometry_hash(): the hash that names the geometry's fe table"},
     {NULL, NULL, 0, NULL},

@@ -269,9 +269,47 @@ static void parameter_names(void)
     spurdyn_study_destroy(s);
 }
 
+/* Path keys: the study file's own relative paths start at its folder; a
+ * default, an override or an absolute path is as written. */
+static void paths(void)
+{
+    spurdyn_study *s;
+    spurdyn_study_create(&s);
+    const char *text = "[errors]\nmeasured_file = m.csv\n[mesh]\nfe_cache = cache\n";
+    spurdyn_diagnostic d;
+    spurdyn_study_parse(s, text, strlen(text), &d);
+    char out[256];
+    ok(!spurdyn_study_path(s, "errors.measured_file", "studies", out, sizeof out, &d) &&
+           !strcmp(out, "studies/m.csv"),
+       "a relative path the study file names starts at its folder: %s", out);
+    ok(!spurdyn_study_path(s, "errors.measured_file", NULL, out, sizeof out, &d) &&
+           !strcmp(out, "m.csv"),
+       "without a folder it is as written: %s", out);
+    spurdyn_study_set(s, "mesh.fe_cache", "elsewhere", 0, &d);
+    ok(!spurdyn_study_path(s, "mesh.fe_cache", "studies", out, sizeof out, &d) &&
+           !strcmp(out, "elsewhere"),
+       "an override is as written (the working folder's): %s", out);
+    const char *abs = "[mesh]\nfe_cache = /abs\n";
+    spurdyn_study_parse(s, abs, strlen(abs), &d);
+    ok(!spurdyn_study_path(s, "mesh.fe_cache", "studies", out, sizeof out, &d) &&
+           !strcmp(out, "/abs"),
+       "an absolute path is as written: %s", out);
+    spurdyn_study_set(s, "mesh.fe_cache", "user", 0, &d);
+    setenv("XDG_CACHE_HOME", "/x/cache", 1);
+    ok(!spurdyn_study_path(s, "mesh.fe_cache", "studies", out, sizeof out, &d) &&
+           !strcmp(out, "/x/cache/spurdyn/fe"),
+       "mesh.fe_cache = user is the user's cache folder: %s", out);
+    char tiny[8];
+    ok(spurdyn_study_path(s, "mesh.fe_cache", NULL, tiny, sizeof tiny, &d) == SPURDYN_ERR_RANGE &&
+           !strcmp(d.key, "mesh.fe_cache"),
+       "a path that does not fit is refused: %s", d.message);
+    spurdyn_study_destroy(s);
+}
+
 int main(void)
 {
     rules();
+    paths();
     behaviour();
     advice();
     parameter_names();

@@ -155,6 +155,14 @@ spurdyn_status spurdyn_study_error(const spurdyn_study *s, spurdyn_diagnostic *d
     __attribute__((format(printf, 5, 6)));
 /* Line the key was last set on (0: default or --set). */
 int spurdyn_study_key_line(const spurdyn_study *s, const char *dotted);
+/* A path key's file or folder (errors.measured_file, mesh.fe_cache):
+ * relative to folder, the study file's, when the study text set the key
+ * (not a default or an override) and it is relative; else as written.
+ * mesh.fe_cache = user is the user's cache folder: $XDG_CACHE_HOME/spurdyn/fe,
+ * else $HOME/.cache/spurdyn/fe. SPURDYN_ERR_RANGE (key, why) when neither
+ * is set or the path does not fit in size. */
+spurdyn_status spurdyn_study_path(const spurdyn_study *s, const char *dotted, const char *folder,
+                                  char *out, size_t size, spurdyn_diagnostic *diag);
 /* Rewrites diag's key (one name or a comma-separated list) from parameter
  * names to study keys, and locates a single key at its line in s (s may
  * be NULL; a diag already located keeps its line). */

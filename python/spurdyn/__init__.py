@@ -47,8 +47,7 @@ class Study:
 
     def __init__(self, source=None, **sections):
         self._s = _spurdyn.Study()
-        self._folder = None  # where a study file's measured-deviation file is found
-        self._fe_folder = None  # where a relative mesh.fe_cache is, None: the working folder
+        self._folder = None  # the study file's folder: its relative paths start there
         self._fe_hash = None  # the geometry whose fe table the study holds
         if source in CASES:
             self._s.set("study.case", source)
@@ -61,8 +60,7 @@ class Study:
                 e.file = os.fspath(source)
                 raise
             self._folder = os.path.dirname(os.fspath(source))
-            self._fe_folder = self._folder
-            self._load_measured(self._folder)
+            self._load_measured()
         for name, value in sections.items():
             if isinstance(value, dict):
                 for key, v in value.items():
@@ -74,19 +72,17 @@ class Study:
         """Sets "section.key" to value (a number, word, bool or list)."""
         self._s.set(key, _text(value))
         if key == "errors.measured_file":
-            self._load_measured(None)
-        if key == "mesh.fe_cache":
-            self._fe_folder = None
+            self._load_measured()
         return self
 
-    def _load_measured(self, folder):
-        """Reads errors.measured_file (relative to folder, the study file's,
-        or to the working folder) and gives its curves to the study."""
-        name = self.get("errors.measured_file")
-        if name == "none":
+    def _load_measured(self):
+        """Reads errors.measured_file (where the program finds it: relative to
+        the study file's folder when the file names it) and gives its curves
+        to the study."""
+        if self.get("errors.measured_file") == "none":
             return
-        path = name if os.path.isabs(name) or not folder else os.path.join(folder, name)
-        self._give(path, self._s.set_measured)
+        self._give(self._s.path("errors.measured_file", self._folder),
+                   self._s.set_measured)
 
     @staticmethod
     def _give(path, setter):
@@ -108,15 +104,7 @@ class Study:
         h = self._s.geometry_hash()
         if h == self._fe_hash:
             return
-        name = self.get("mesh.fe_cache")
-        if name == "user":
-            xdg = os.environ.get("XDG_CACHE_HOME", "")
-            base = xdg if os.path.isabs(xdg) else os.path.join(os.path.expanduser("~"), ".cache")
-            folder = os.path.join(base, "spurdyn", "fe")
-        elif os.path.isabs(name) or not self._fe_folder:
-            folder = name
-        else:
-            folder = os.path.join(self._fe_folder, name)
+        folder = self._s.path("mesh.fe_cache", self._folder)
         path = os.path.join(folder, "fe-stiffness-%s.csv" % h)
         if not os.path.isfile(path):
             e = StudyError("fe: no finite-element stiffness table for this geometry (%s) in "
@@ -138,7 +126,7 @@ class Study:
     def copy(self):
         c = Study.__new__(Study)
         c._s = self._s.copy()
-        c._folder, c._fe_folder, c._fe_hash = self._folder, self._fe_folder, self._fe_hash
+        c._folder, c._fe_hash = self._folder, self._fe_hash
         return c
 
     def __repr__(self):

@@ -266,8 +266,22 @@ static void free_measured(void)
     measured_text = NULL;
 }
 
-/* Reads errors.measured_file (relative to the study file's folder when the
- * study file names it, else to the working folder) and gives its curves to
+int cli_study_path(const cli_options *opt, const spurdyn_study *s, const char *key, char *out,
+                   size_t size)
+{
+    char folder[4096] = "";
+    const char *slash = opt->study_path ? strrchr(opt->study_path, '/') : NULL;
+    if (slash)
+        snprintf(folder, sizeof folder, "%.*s", (int)(slash - opt->study_path), opt->study_path);
+    spurdyn_diagnostic diag;
+    spurdyn_diagnostic_clear(&diag);
+    spurdyn_status st = spurdyn_study_path(s, key, folder, out, size, &diag);
+    if (st)
+        fprintf(stderr, "spurdyn: error: %s: %s\n", key, diag.message);
+    return st ? EXIT_INPUT : EXIT_OK;
+}
+
+/* Reads errors.measured_file (spurdyn_study_path) and gives its curves to
  * the study. */
 static int load_measured(const cli_options *opt, spurdyn_study *s)
 {
@@ -275,12 +289,9 @@ static int load_measured(const cli_options *opt, spurdyn_study *s)
     if (!spurdyn_study_value_text(s, "errors.measured_file", name, sizeof name) ||
         !strcmp(name, "none"))
         return EXIT_OK;
-    const char *slash = opt->study_path ? strrchr(opt->study_path, '/') : NULL;
-    if (name[0] != '/' && slash && spurdyn_study_key_line(s, "errors.measured_file") > 0)
-        snprintf(path, sizeof path, "%.*s/%s", (int)(slash - opt->study_path), opt->study_path,
-                 name);
-    else
-        snprintf(path, sizeof path, "%s", name);
+    int rc = cli_study_path(opt, s, "errors.measured_file", path, sizeof path);
+    if (rc)
+        return rc;
     size_t len;
     const char *why;
     char *text = cli_read_file(path, &len, &why);

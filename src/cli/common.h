@@ -64,6 +64,11 @@ int cli_parse(const cli_command *cmd, int argc, char **argv, cli_options *opt);
  * EXIT_OK or reports the error and returns EXIT_INPUT. */
 int cli_load_study(const cli_options *opt, spurdyn_study **out);
 
+/* A path key's file or folder, as spurdyn_study_path gives it for the
+ * study file's folder; reports a failure (EXIT_INPUT). */
+int cli_study_path(const cli_options *opt, const spurdyn_study *s, const char *key, char *out,
+                   size_t size);
+
 /* A whole regular file's text (NUL-terminated), or NULL with errno set, or
  * *why when it is not a regular file. */
 char *cli_read_file(const char *path, size_t *len, const char **why);

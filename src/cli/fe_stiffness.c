@@ -33,35 +33,6 @@ const char *cli_fe_table(const char **name)
     return table_text;
 }
 
-/* The folder mesh.fe_cache names: "user" is the user's cache folder; a
- * relative one is taken from the study file's folder when the study file
- * names it, else from the working folder. */
-static int cache_folder(const cli_options *opt, const spurdyn_study *s, char *out, size_t size)
-{
-    char name[SPURDYN_LIST_MAX + 1];
-    if (!spurdyn_study_value_text(s, "mesh.fe_cache", name, sizeof name))
-        return EXIT_RUNTIME;
-    if (!strcmp(name, "user")) {
-        const char *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
-        if (xdg && xdg[0] == '/')
-            snprintf(out, size, "%s/spurdyn/fe", xdg);
-        else if (home && home[0])
-            snprintf(out, size, "%s/.cache/spurdyn/fe", home);
-        else {
-            fprintf(stderr, "spurdyn: error: mesh.fe_cache = user, but neither XDG_CACHE_HOME "
-                            "nor HOME is set: name a folder\n");
-            return EXIT_INPUT;
-        }
-        return EXIT_OK;
-    }
-    const char *slash = opt->study_path ? strrchr(opt->study_path, '/') : NULL;
-    if (name[0] != '/' && slash && spurdyn_study_key_line(s, "mesh.fe_cache") > 0)
-        snprintf(out, size, "%.*s/%s", (int)(slash - opt->study_path), opt->study_path, name);
-    else
-        snprintf(out, size, "%s", name);
-    return EXIT_OK;
-}
-
 /* Whether one of PATH's folders holds an executable `name`. */
 static bool on_path(const char *name)
 {
@@ -229,7 +200,7 @@ int cli_load_fe(const cli_options *opt, spurdyn_study *s)
     spurdyn_status st = spurdyn_study_geometry_hash(s, hash, &diag);
     if (st)
         return cli_fail(opt, s, st, &diag);
-    int rc = cache_folder(opt, s, folder, sizeof folder);
+    int rc = cli_study_path(opt, s, "mesh.fe_cache", folder, sizeof folder);
     if (rc)
         return rc;
     snprintf(table_name, sizeof table_name, "fe-stiffness-%s.csv", hash);
@@ -243,8 +214,8 @@ int cli_load_fe(const cli_options *opt, spurdyn_study *s)
                 why ? why : strerror(errno));
         return EXIT_INPUT;
     }
-    if (computed &&
-        !(text = compute(opt, hash, spurdyn_study_value(s, "operation.torque_Nm"), folder)))
+    const double torque = spurdyn_study_value(s, "operation.torque_Nm");
+    if (computed && !(text = compute(opt, hash, torque, folder)))
         return EXIT_RUNTIME;
     spurdyn_fe_stiffness *f = NULL;
     if (spurdyn_fe_stiffness_parse(text, &f, &diag)) {
@@ -281,8 +252,7 @@ int cli_load_fe(const cli_options *opt, spurdyn_study *s)
         if (!opt->quiet)
             fprintf(stderr, "spurdyn: wrote %s\n", path);
     }
-    const double torque = spurdyn_study_value(s, "operation.torque_Nm"),
-                 at = spurdyn_fe_stiffness_torque(f);
+    const double at = spurdyn_fe_stiffness_torque(f);
     if (!opt->quiet && !(torque >= 0.8 * at && torque <= 1.25 * at))
         fprintf(stderr,
                 "spurdyn: note: mesh.model = fe: the stiffness table is the secant at %g N m, "

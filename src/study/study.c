@@ -621,6 +621,35 @@ int spurdyn_study_key_line(const spurdyn_study *s, const char *dotted)
     return (!s || i < 0) ? 0 : s->line[i];
 }
 
+spurdyn_status spurdyn_study_path(const spurdyn_study *s, const char *dotted, const char *folder,
+                                  char *out, size_t size, spurdyn_diagnostic *diag)
+{
+    const int i = spurdyn_study_key_find(dotted);
+    if (!s || i < 0 || !out || !size)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_INVALID_ARG, dotted ? dotted : "",
+                                      "not a study key, or no room for the path");
+    const char *name = s->v[i].text;
+    int n;
+    if (!strcmp(dotted, "mesh.fe_cache") && !strcmp(name, "user")) {
+        const char *xdg = getenv("XDG_CACHE_HOME"), *home = getenv("HOME");
+        if (xdg && xdg[0] == '/')
+            n = snprintf(out, size, "%s/spurdyn/fe", xdg);
+        else if (home && home[0])
+            n = snprintf(out, size, "%s/.cache/spurdyn/fe", home);
+        else
+            return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, dotted,
+                                          "user, but neither XDG_CACHE_HOME nor HOME is set: "
+                                          "name a folder");
+    } else if (name[0] != '/' && folder && folder[0] && s->line[i] > 0) {
+        n = snprintf(out, size, "%s/%s", folder, name);
+    } else {
+        n = snprintf(out, size, "%s", name);
+    }
+    if (n < 0 || (size_t)n >= size)
+        return spurdyn_diagnostic_set(diag, SPURDYN_ERR_RANGE, dotted, "the path is too long");
+    return SPURDYN_OK;
+}
+
 typedef struct text_buf {
     char *data;
     size_t len, cap;
