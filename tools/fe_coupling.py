@@ -28,17 +28,16 @@ Writes a Markdown table on stdout. Exit status: 0, 1 run-time failure,
 2 bad input.
 """
 import argparse
-import bisect
 import csv
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from spurdyn_tool import Failure, main_exit, read_study, spurdyn_command  # noqa: E402
+from fe_reference import interp, read_csv  # noqa: E402
+from spurdyn_tool import Failure, main_exit, read_study, run, spurdyn_command  # noqa: E402
 
 TEETH = (-1, 0, 1, 2)
 
@@ -121,25 +120,19 @@ def main(argv):
     c_b = sum(f["c_b"] for f in found) / len(found)
 
     with tempfile.TemporaryDirectory(prefix="spurdyn-coupling-") as d:
-        cmd = [exe, "mesh"] + ([args.study] if args.study else [])
-        for s_ in sets + ["operation.torque_Nm=%.17g" % torque]:
-            cmd += ["--set", s_]
-        r = subprocess.run(cmd + ["--out", d, "--quiet"], capture_output=True, text=True)
-        if r.returncode:
-            raise Failure(1, "spurdyn mesh failed: %s" % r.stderr.strip()[-400:])
-        with open(os.path.join(d, "pair.csv"), newline="") as f:
-            pair = [(float(p["roll_rad"]), float(p["k_pair"])) for p in csv.DictReader(f)]
+        run(exe, "mesh", args.study, sets + ["operation.torque_Nm=%.17g" % torque], "--out", d,
+            "--quiet")
+        pair = read_csv(os.path.join(d, "pair.csv"))
     rb1 = 0.5e-3 * geo["base_diameter_mm"][0]
     A, E, pb = 1e-3 * geo["roll_A_mm"], 1e-3 * geo["roll_E_mm"], 1e-3 * geo["base_pitch_mm"]
-    angles = [a for a, _ in pair]
+    angles = [float(p["roll_rad"]) for p in pair]
+    k_pair = [float(p["k_pair"]) for p in pair]
 
     def k_at(s):
+        """spurdyn's pair stiffness at roll s [m]; 0 off the path."""
         if s < A - 1e-12 or s > E + 1e-12:
             return 0.0
-        a = (s - A) / rb1
-        i = min(max(1, bisect.bisect_left(angles, a)), len(pair) - 1)
-        t = (a - pair[i - 1][0]) / (pair[i][0] - pair[i - 1][0])
-        return pair[i - 1][1] + t * (pair[i][1] - pair[i - 1][1])
+        return interp(angles, k_pair, (s - A) / rb1)
 
     W = torque / rb1
     print("# The compliance the loaded pairs share (%s, %g N m)\n" % (info["study"], torque))
